@@ -1,0 +1,42 @@
+"""The paper's equations in plain numpy (no pydrake import), one idea per module.
+
+Each function names the equation it implements. Units are SI throughout.
+"""
+
+from drake_polish.core.angles import (
+    angular_velocity_map,
+    paper_angles_from_rotation,
+    rotation_from_paper_angles,
+    wrap_angle,
+)
+from drake_polish.core.constraints import constraint_sigma, modified_constraint
+from drake_polish.core.levels import (
+    home_configuration_task,
+    sliding_mode_force_task,
+    tracking_task,
+    POSE_AXES,
+)
+from drake_polish.core.switching_gains import (
+    GAIN_LAWS,
+    SwitchingGainLaw,
+    make_gain_law,
+)
+from drake_polish.core.task_priority import pinv_svd, prioritized_solve
+
+__all__ = [
+    "GAIN_LAWS",
+    "POSE_AXES",
+    "SwitchingGainLaw",
+    "angular_velocity_map",
+    "constraint_sigma",
+    "home_configuration_task",
+    "make_gain_law",
+    "modified_constraint",
+    "paper_angles_from_rotation",
+    "pinv_svd",
+    "prioritized_solve",
+    "rotation_from_paper_angles",
+    "sliding_mode_force_task",
+    "tracking_task",
+    "wrap_angle",
+]

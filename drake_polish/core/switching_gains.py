@@ -1,0 +1,277 @@
+"""Switching-gain laws of Section 3.2: FSG, M1-M5 and M5 relaxed to n samples.
+
+Every law adapts a vector w of "channels" once per control period and returns it; the
+effective switching gain of constraint i (the u_i⁺ = W̄_i·u⁺ that multiplies sign(φ_i) in
+eq. 27) is then
+
+    adapt = "gain":    w is the scalar u⁺ (one channel), gain_i = W̄_i · w
+    adapt = "weights": w is the vector W̄ (one channel per constraint), gain_i = w_i · u⁺
+
+"gain" is eqs. (13)-(17) as written (the DC-motor study, Section 5); "weights" is the
+pseudo-code's line 11, where each W̄_i follows its own φ_i (the robot, Section 8). With one
+channel and several constraints, ‖φ‖ is the Euclidean norm and M5 counts the surface as
+crossed only when every constraint crossed it.
+
+The continuous laws M1-M4 are integrated by the rectangle rule at the control period,
+including the current sample. A gain never goes negative: M2 and M5 take the absolute
+value as the paper writes; M3 and M4, whose integral terms can go below zero, are clipped
+at zero (their integrals are not). Optional lower/upper bounds are off by default.
+"""
+
+import dataclasses
+from typing import List, Optional
+
+import numpy as np
+
+GAIN_LAWS = ("FSG", "M1", "M2", "M3", "M4", "M5")
+ADAPT_MODES = ("gain", "weights")
+
+
+@dataclasses.dataclass
+class SwitchingGainConfig:
+    """Parameters of one switching-gain law (Section 3.2). Defaults: Section 8.1's FSG.
+
+    Attributes:
+        law: one of FSG, M1, M2, M3, M4, M5.
+        adapt: "gain" (adapt the scalar u⁺, eqs. 13-17) or "weights" (adapt each W̄_i,
+            pseudo-code line 11).
+        u_plus: u⁺, or its initial value u⁺(t0) when adapt = "gain" (units of the task:
+            m/s for the robot's force task, V for the DC motor).
+        weights: W̄_i, or their initial values when adapt = "weights" (one per constraint).
+        k_int: K_int, adaptation speed of M1-M4 (gain per unit of ∫‖φ‖dt).
+        psi: ψ of M2-M4, in units of φ (below the chattering band Δφ).
+        eta: η of M3-M4 (gain units).
+        mu: μ of M5 (gain units per second).
+        relax_samples: n of relaxed M5: the gain goes down when φ changed sign at least once
+            in the last n sample transitions, up when it changed sign in none; n = 1 is eq.
+            (17) exactly. Section 8.1 uses 2.
+        lower_bound, upper_bound: optional clamps of the adapted values (off by default).
+    """
+    law: str = "FSG"
+    adapt: str = "gain"
+    u_plus: float = 0.84
+    weights: List[float] = dataclasses.field(default_factory=lambda: [0.01, 1.0, 1.0])
+    k_int: float = 0.0
+    psi: float = 0.0
+    eta: float = 0.0
+    mu: float = 0.0
+    relax_samples: int = 1
+    lower_bound: Optional[float] = None
+    upper_bound: Optional[float] = None
+
+    def validate(self) -> "SwitchingGainConfig":
+        """Raises ValueError naming the first parameter that the law cannot use."""
+        def need_positive(name):
+            value = getattr(self, name)
+            if not value > 0:
+                raise ValueError(f"switching gain law {self.law} needs {name} > 0, got {value}")
+        if self.law not in GAIN_LAWS:
+            raise ValueError(f"unknown switching gain law {self.law!r}; choose one of "
+                             f"{', '.join(GAIN_LAWS)}")
+        if self.adapt not in ADAPT_MODES:
+            raise ValueError(f"adapt must be one of {', '.join(ADAPT_MODES)}, got {self.adapt!r}")
+        if len(self.weights) == 0 or any(not w >= 0 for w in self.weights):
+            raise ValueError(f"weights must be non-negative numbers, got {list(self.weights)}")
+        if not any(w > 0 for w in self.weights):
+            raise ValueError(f"at least one weight must be positive, got {list(self.weights)}")
+        if self.law in ("FSG", "M1", "M2", "M5") or self.adapt == "weights":
+            need_positive("u_plus")
+        if self.law in ("M1", "M2", "M3", "M4"):
+            need_positive("k_int")
+        if self.law in ("M2", "M3", "M4"):
+            need_positive("psi")
+        if self.law in ("M3", "M4"):
+            need_positive("eta")
+        if self.law == "M5":
+            need_positive("mu")
+            if int(self.relax_samples) != self.relax_samples or self.relax_samples < 1:
+                raise ValueError(
+                    f"relax_samples must be a whole number >= 1, got {self.relax_samples}")
+        if (self.lower_bound is not None and self.upper_bound is not None
+                and self.lower_bound > self.upper_bound):
+            raise ValueError(f"lower_bound {self.lower_bound} exceeds upper_bound "
+                             f"{self.upper_bound}")
+        if self.lower_bound is not None and self.lower_bound < 0:
+            raise ValueError(f"lower_bound must be >= 0, got {self.lower_bound}")
+        return self
+
+
+class SwitchingGainLaw:
+    """One law: a pure state machine, state -> (next state, adapted values w).
+
+    Subclasses implement `_initial(w0)` and `_step(state, phi, ts)`; the base class applies
+    the optional bounds and turns w into the effective per-constraint gains.
+    """
+
+    def __init__(self, config: SwitchingGainConfig, num_constraints: int):
+        self.config = config.validate()
+        self.num_constraints = num_constraints
+        weights = np.asarray(config.weights, dtype=float)
+        if weights.size == 1:
+            weights = np.full(num_constraints, weights[0])
+        if weights.size != num_constraints:
+            raise ValueError(f"weights has {weights.size} entries for {num_constraints} "
+                             f"constraints")
+        self._weights = weights
+        if config.adapt == "gain":
+            self.num_channels = 1
+            self._w0 = np.array([config.u_plus])
+        else:
+            self.num_channels = num_constraints
+            self._w0 = weights.copy()
+
+    # The layout of the state vector is each law's own.
+    def initial_state(self) -> np.ndarray:
+        return self._initial(self._w0.copy())
+
+    def step(self, state: np.ndarray, phi: np.ndarray, ts: float):
+        """Returns (next_state, w) for the current φ; w is the adapted vector."""
+        phi = np.asarray(phi, dtype=float).reshape(-1)
+        if phi.size != self.num_constraints:
+            raise ValueError(f"phi has {phi.size} entries, expected {self.num_constraints}")
+        next_state, w = self._step(np.asarray(state, dtype=float), phi, ts)
+        return next_state, self._bound(w)
+
+    def initial_values(self) -> np.ndarray:
+        """w before the first sample (the bounded initial value)."""
+        return self._bound(self._w0_output())
+
+    def effective_gain(self, w: np.ndarray) -> np.ndarray:
+        """The per-constraint gains W̄_i·u⁺ for adapted values w."""
+        if self.config.adapt == "gain":
+            return self._weights * w[0]
+        return w * self.config.u_plus
+
+    def _bound(self, w):
+        lo, hi = self.config.lower_bound, self.config.upper_bound
+        if lo is not None or hi is not None:
+            w = np.clip(w, lo if lo is not None else -np.inf, hi if hi is not None else np.inf)
+        return w
+
+    def _magnitude(self, phi):
+        """‖φ‖ per channel."""
+        if self.num_channels == 1:
+            return np.array([np.linalg.norm(phi)])
+        return np.abs(phi)
+
+    def _w0_output(self):
+        return self._w0
+
+    def _initial(self, w0):
+        raise NotImplementedError
+
+    def _step(self, state, phi, ts):
+        raise NotImplementedError
+
+
+class FixedSwitchingGain(SwitchingGainLaw):
+    """FSG: w stays at its initial value."""
+
+    def _initial(self, w0):
+        return np.zeros(0)
+
+    def _step(self, state, phi, ts):
+        return state, self._w0.copy()
+
+
+class IntegralSwitchingGain(SwitchingGainLaw):
+    """M1-M4: w = f(‖φ(k)‖, I(k)), I(k) = I(k-1) + Ts·g(‖φ(k)‖). State: I per channel."""
+
+    def _initial(self, w0):
+        return np.zeros(self.num_channels)
+
+    def _step(self, state, phi, ts):
+        m = self._magnitude(phi)
+        integral = state + ts * self._integrand(m)
+        return integral, self._value(m, integral)
+
+    def _w0_output(self):
+        return self._value(np.zeros(self.num_channels), np.zeros(self.num_channels))
+
+
+class M1(IntegralSwitchingGain):
+    """Eq. (13): u⁺(t) = u⁺(t0) + K_int ∫‖φ‖dτ."""
+
+    def _integrand(self, m):
+        return m
+
+    def _value(self, m, integral):
+        return self._w0 + self.config.k_int * integral
+
+
+class M2(IntegralSwitchingGain):
+    """Eq. (14): u⁺(t) = |u⁺(t0) + K_int ∫(‖φ‖ - ψ)dτ|."""
+
+    def _integrand(self, m):
+        return m - self.config.psi
+
+    def _value(self, m, integral):
+        return np.abs(self._w0 + self.config.k_int * integral)
+
+
+class M3(IntegralSwitchingGain):
+    """Eq. (15): u⁺(t) = η(e^‖φ‖ - 1) + K_int ∫(‖φ‖ - ψ)dτ, clipped at zero."""
+
+    def _integrand(self, m):
+        return m - self.config.psi
+
+    def _value(self, m, integral):
+        return np.maximum(0.0, self.config.eta * np.expm1(m) + self.config.k_int * integral)
+
+
+class M4(IntegralSwitchingGain):
+    """Eq. (16): u⁺(t) = η(e^‖φ‖ - 1) + K_int ∫‖φ‖·sign(‖φ‖ - ψ)dτ, clipped at zero."""
+
+    def _integrand(self, m):
+        return m * np.sign(m - self.config.psi)
+
+    def _value(self, m, integral):
+        return np.maximum(0.0, self.config.eta * np.expm1(m) + self.config.k_int * integral)
+
+
+class M5(SwitchingGainLaw):
+    """Eq. (17), relaxed to n = relax_samples sample transitions (end of Section 3.2).
+
+    With the signs s(j) = sign(φ(j)) of the last n+1 samples and the n products
+    c(j) = s(j)·s(j-1), j = k-n+1..k:
+        d = -1 if any c(j) < 0 (the surface was crossed), +1 if every c(j) > 0, else 0;
+        w(k) = |w(k-1) + Ts·μ·d|.
+    For n = 1, d = sign(φ(k))·sign(φ(k-1)): eq. (17). Before n earlier samples exist the
+    window holds the ones there are; at the first sample d = 0. With one channel and
+    several constraints, the channel counts as crossed only if every constraint crossed.
+
+    State: [w(k-1) (channels), signs s(k-1), ..., s(k-n) (constraints x n, NaN = none yet)].
+    """
+
+    def _initial(self, w0):
+        n = int(self.config.relax_samples)
+        return np.concatenate([w0, np.full(self.num_constraints * n, np.nan)])
+
+    def _step(self, state, phi, ts):
+        n = int(self.config.relax_samples)
+        c = self.num_channels
+        w_prev = state[:c]
+        history = state[c:].reshape(n, self.num_constraints)  # row 0 = s(k-1)
+        signs = np.vstack([np.sign(phi), history])           # row 0 = s(k)
+        products = signs[:-1] * signs[1:]                     # n rows, NaN where missing
+        valid = ~np.isnan(products)
+        crossed = np.any(valid & (products < 0), axis=0)
+        same = np.all(~valid | (products > 0), axis=0) & np.any(valid, axis=0)
+        d = np.where(crossed, -1.0, np.where(same, 1.0, 0.0))
+        if c == 1:
+            d = np.array([-1.0 if np.all(crossed) else (1.0 if np.any(same) else 0.0)])
+        w = np.abs(w_prev + ts * self.config.mu * d)
+        w = self._bound(w)
+        next_state = np.concatenate([w, signs[:-1].reshape(-1)])
+        return next_state, w
+
+
+_LAW_CLASSES = {
+    "FSG": FixedSwitchingGain, "M1": M1, "M2": M2, "M3": M3, "M4": M4, "M5": M5,
+}
+
+
+def make_gain_law(config: SwitchingGainConfig, num_constraints: int = 3) -> SwitchingGainLaw:
+    """The law named by ``config.law`` for ``num_constraints`` constraints."""
+    config.validate()
+    return _LAW_CLASSES[config.law](config, num_constraints)

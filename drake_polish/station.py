@@ -1,0 +1,355 @@
+"""The polishing station: MultibodyPlant + SceneGraph, wrist sensor, Sawyer's joint servo, plate support.
+
+`MakePolishingStation(config)` returns a Diagram with one input and a few outputs:
+
+    qdot_command (7)  ->  [ joint servo -> plant <- plate support ]  ->  wrench (6, noisy)
+                                                                        wrench_true (6)
+                                                                        arm_state (14)
+                                                                        support_state (11)
+                                                                        body_poses, contact_results,
+                                                                        plant_state
+
+Where the compliance lives (the chain the tool meets, in series):
+    * the joint servo: PD on every joint (implicit in the SAP solver) at `pd_frequency_hz`
+      per joint inertia; at q0 this is stiff at the tool compared to the rest (see
+      `tool_stiffness_report`);
+    * the contact: the plate's compliant hydroelastic layer against the rigid tool, about
+      5e4 N/m over the 43x43 mm face (the sheet's local flexibility and a pad);
+    * the plate's support (PlateSupport): 5e3 N/m while resting on the table, and the
+      softer bending of a sheet held at one corner.
+The effective normal stiffness at the tool resting on the plate is about 4e3 N/m (the
+order of the real Sawyer's series-elastic chain, 1e3-1e4 N/m); `tool_stiffness_report`
+computes it.
+
+Imperfections the controller must tolerate, with their magnitudes:
+    * joint friction: viscous damping 5.0 N·m·s/rad on every joint (the published value);
+    * servo lag: the commanded velocity passes a first-order lag at `servo_lag_hz` (30 Hz)
+      and is integrated to the position target, so the velocity tracking bandwidth is near
+      30 Hz (f_RC of Section 8.1);
+    * sensor noise: seeded Gaussian, 0.03 N and 3e-4 N·m per axis at the plant rate;
+    * communication delay: none inside the station; the diagram can add k samples.
+"""
+
+import dataclasses
+import logging
+from typing import List
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.geometry import (AddCompliantHydroelasticPropertiesForHalfSpace, AddContactMaterial,
+                             CollisionFilterDeclaration, GeometrySet, HalfSpace,
+                             MeshcatVisualizer, MeshcatVisualizerParams, ProximityProperties,
+                             Role)
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, MultibodyPlant,
+                                    MultibodyPlantConfig)
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (Adder, ConstantVectorSource, Gain, LinearSystem,
+                                        RandomSource, Saturation)
+
+from drake_polish.core.dh import SAWYER_Q0
+from drake_polish.model_paths import ARM_DIRECTIVES, CELL_DIRECTIVES, ConfigureParser
+from drake_polish.systems.ft_sensor import ForceTorqueSensor, ForceTorqueSensorConfig
+from drake_polish.systems.plate_support import PlateSupport, PlateSupportConfig
+
+ARM_MODEL = "sawyer"
+TOOL_MODEL = "polishing_tool"
+PLATE_MODEL = "plate"
+TCP_FRAME = "tcp"
+BASE_FRAME = "base"
+PLATE_THICKNESS = 0.003
+_KEEP_ALIVE = {}
+
+
+class _DropDeformableHalfSpaceWarning(logging.Filter):
+    """SceneGraph warns, at every context it creates, that half-spaces take no part in
+    *deformable* contact; this station has no deformable bodies, so the line is noise."""
+
+    def filter(self, record):
+        return "half spaces are not currently supported for deformable" not in record.getMessage()
+
+
+logging.getLogger("drake").addFilter(_DropDeformableHalfSpaceWarning())
+
+
+@dataclasses.dataclass
+class JointServoConfig:
+    """Sawyer's low-level joint velocity controller (as simulated).
+
+    Attributes:
+        servo_lag_hz: corner frequency of the first-order lag on the commanded velocity (Hz).
+        pd_frequency_hz: natural frequency of each joint's PD loop, per the joint's own
+            inertia at the initial configuration (Hz).
+        pd_damping_ratio: damping ratio of each joint's PD loop (-).
+        gravity_compensation: feed forward the arm's (with sensor and tool) gravity torques.
+    """
+    servo_lag_hz: float = 30.0
+    pd_frequency_hz: float = 40.0
+    pd_damping_ratio: float = 1.0
+    gravity_compensation: bool = True
+
+
+@dataclasses.dataclass
+class PlateContactConfig:
+    """The plate's contact surface: a compliant hydroelastic half-space at its top face.
+
+    Attributes:
+        hydroelastic_modulus: Pa; with the slab it sets the contact stiffness of the tool
+            face, E·A/slab = 8.1e4 · 0.043² / 0.003 = 5.0e4 N/m.
+        slab_thickness: depth over which the pressure grows linearly (m).
+        mu_static, mu_dynamic: Coulomb friction with the tool (-).
+        hunt_crossley_dissipation: s/m (used by the lagged and similar approximations).
+        relaxation_time: s (used by the sap approximation).
+    """
+    hydroelastic_modulus: float = 8.1e4
+    slab_thickness: float = 0.003
+    mu_static: float = 0.3
+    mu_dynamic: float = 0.25
+    hunt_crossley_dissipation: float = 20.0
+    relaxation_time: float = 0.002
+
+
+@dataclasses.dataclass
+class StationConfig:
+    """The station: plant, initial configuration, servo, sensor, plate support.
+
+    Attributes:
+        plant: Drake's MultibodyPlantConfig (time_step in s; hydroelastic contact).
+        q_initial: the arm's initial joint angles (rad); default the paper's q0.
+        servo: the joint servo.
+        sensor: the wrist F/T sensor.
+        plate_contact: the plate's contact surface.
+        plate_support: what holds the plate.
+    """
+    plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
+        time_step=0.002, discrete_contact_approximation="lagged",
+        contact_model="hydroelastic_with_fallback"))
+    q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
+    servo: JointServoConfig = dataclasses.field(default_factory=JointServoConfig)
+    sensor: ForceTorqueSensorConfig = dataclasses.field(default_factory=ForceTorqueSensorConfig)
+    plate_contact: PlateContactConfig = dataclasses.field(default_factory=PlateContactConfig)
+    plate_support: PlateSupportConfig = dataclasses.field(default_factory=PlateSupportConfig)
+
+
+def load_cell(plant: MultibodyPlant, directives: str = CELL_DIRECTIVES):
+    """Adds the models of `directives` (a package:// URL) to `plant`."""
+    parser = ConfigureParser(Parser(plant))
+    path = parser.package_map().ResolveUrl(directives)
+    return ProcessModelDirectives(LoadModelDirectives(path), parser)
+
+
+def MakeArmPlant(time_step: float = 0.0) -> MultibodyPlant:
+    """The arm with sensor and tool, its base welded to the world: the controller's model."""
+    plant = MultibodyPlant(time_step)
+    load_cell(plant, ARM_DIRECTIVES)
+    plant.Finalize()
+    return plant
+
+
+def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
+    """(kp, kd) per joint: kp = M_ii·ω², kd = 2ζ·M_ii·ω at configuration q."""
+    context = arm_plant.CreateDefaultContext()
+    arm_plant.SetPositions(context, q)
+    M = np.diag(arm_plant.CalcMassMatrix(context))
+    w = 2 * np.pi * config.pd_frequency_hz
+    return M * w * w, 2 * config.pd_damping_ratio * M * w
+
+
+def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
+    """Discrete [v_f; q_des]: v_f low-passes q̇c at lag_hz, q_des integrates v_f."""
+    a = np.exp(-2 * np.pi * lag_hz * time_step)
+    I = np.eye(n)
+    A = np.block([[a * I, 0 * I], [time_step * a * I, I]])
+    B = np.vstack([(1 - a) * I, time_step * (1 - a) * I])
+    C = np.block([[0 * I, I], [I, 0 * I]])   # output [q_des; v_des]
+    D = np.zeros((2 * n, n))
+    system = LinearSystem(A, B, C, D, time_step)
+    system.configure_default_state(np.concatenate([np.zeros(n), q_initial]))
+    return system
+
+
+def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None):
+    """Builds the station Diagram (see the module docstring). Systems are named."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(config.plant, builder)
+    load_cell(plant)
+    AddPlateContactSurface(plant, config.plate_contact)
+    arm = plant.GetModelInstanceByName(ARM_MODEL)
+    q_initial = np.asarray(config.q_initial, dtype=float)
+    if q_initial.shape != (7,):
+        raise ValueError(f"q_initial needs 7 joint angles, got {q_initial.size}")
+
+    # The joint servo's PD acts as the plant's PD-controlled actuators: implicit in the
+    # SAP solver, stable in stiff contact at the plant step (an explicit PD at 40 Hz and
+    # 2 ms rings at the Nyquist frequency once the tool touches the plate).
+    arm_plant = MakeArmPlant()
+    kp, kd = joint_pd_gains(arm_plant, q_initial, config.servo)
+    for i in range(7):
+        # Before Finalize, look the actuators up by name (index lists are not built yet).
+        index = plant.GetJointActuatorByName(f"right_j{i}", arm).index()
+        plant.get_mutable_joint_actuator(index).set_controller_gains(
+            PdControllerGains(p=kp[i], d=kd[i]))
+    plant.Finalize()
+    plant.SetDefaultPositions(arm, q_initial)
+    _filter_collisions(plant, scene_graph)
+
+    n = plant.num_velocities(arm)
+    tool_frame = plant.GetFrameByName(TCP_FRAME)
+    time_step = config.plant.time_step
+    if time_step <= 0:
+        raise ValueError("the station needs a discrete plant (plant.time_step > 0)")
+
+    # Joint servo: velocity limits, servo lag, integration to the position target.
+    v_limit = np.array([plant.get_joint(plant.get_joint_actuator(a).joint().index())
+                        .velocity_upper_limits()[0] for a in plant.GetJointActuatorIndices(arm)])
+    saturation = builder.AddNamedSystem("velocity_limits", Saturation(-v_limit, v_limit))
+    servo = builder.AddNamedSystem(
+        "joint_servo", _servo_lag_integrator(n, time_step, config.servo.servo_lag_hz,
+                                             q_initial))
+    builder.Connect(saturation.get_output_port(), servo.get_input_port())
+    builder.ExportInput(saturation.get_input_port(), "qdot_command")
+    builder.Connect(servo.get_output_port(), plant.get_desired_state_input_port(arm))
+    # Gravity compensation feeds forward; the PD acts inside the plant's solver, and the
+    # plant clips the sum to the effort limits.
+    if config.servo.gravity_compensation:
+        gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
+            arm_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
+        builder.Connect(gravity.get_output_port_generalized_force(),
+                        plant.get_actuation_input_port(arm))
+    else:
+        zero = builder.AddNamedSystem("no_gravity_compensation", ConstantVectorSource(np.zeros(n)))
+        builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(arm))
+
+    # Wrist sensor and its noise.
+    weld = _sensor_weld(plant)
+    sensor = builder.AddNamedSystem(
+        "ft_sensor", ForceTorqueSensor(plant, weld, tool_frame, config.sensor))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    noise = builder.AddNamedSystem(
+        "sensor_noise", RandomSource(RandomDistribution.kGaussian, 6, time_step))
+    noise_std = np.array([config.sensor.force_noise_std] * 3 + [config.sensor.torque_noise_std] * 3)
+    noise_gain = builder.AddNamedSystem("sensor_noise_std", Gain(noise_std))
+    noisy = builder.AddNamedSystem("sensor_adder", Adder(2, 6))
+    builder.Connect(noise.get_output_port(), noise_gain.get_input_port())
+    builder.Connect(noise_gain.get_output_port(), noisy.get_input_port(1))
+    builder.Connect(sensor.get_output_port(), noisy.get_input_port(0))
+    builder.ExportOutput(noisy.get_output_port(), "wrench")
+    builder.ExportOutput(sensor.get_output_port(), "wrench_true")
+
+    # Plate support.
+    plate_body = plant.GetBodyByName(PLATE_MODEL)
+    support = builder.AddNamedSystem("plate_support", PlateSupport(
+        plant, plate_body, tool_frame, plate_rest_pose(plant), config.plate_support))
+    builder.Connect(plant.get_body_poses_output_port(), support.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(plate_body.model_instance()),
+                    support.GetInputPort("plate_state"))
+    builder.Connect(support.GetOutputPort("spatial_forces"),
+                    plant.get_applied_spatial_force_input_port())
+    builder.ExportOutput(support.GetOutputPort("support_state"), "support_state")
+
+    builder.ExportOutput(plant.get_state_output_port(arm), "arm_state")
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+                                       MeshcatVisualizerParams(role=Role.kIllustration))
+    station = builder.Build()
+    station.set_name("station")
+    _KEEP_ALIVE[id(station)] = arm_plant  # InverseDynamics refers to it
+    return station
+
+
+def plate_rest_pose(plant: MultibodyPlant) -> RigidTransform:
+    """X_W_rest: the plate's top surface lying on the table (the plate body frame at rest)."""
+    context = plant.CreateDefaultContext()
+    X_W_seat = plant.GetFrameByName("plate_seat").CalcPoseInWorld(context)
+    return X_W_seat @ RigidTransform([0, 0, PLATE_THICKNESS])
+
+
+def AddPlateContactSurface(plant: MultibodyPlant, config: PlateContactConfig = PlateContactConfig()):
+    """Registers the plate's compliant half-space at its top surface (body frame z = 0).
+
+    A half-space rather than the 400x400x3 box: Drake's tetrahedral mesh of a compliant box
+    cuts the tool face into 40-55 contact polygons (about 250 µs of solver time per 2 ms
+    step), the half-space into 16 (about 100 µs), with the same pressure law, linear in
+    depth. Its extent is infinite: only the tool may touch it (see _filter_collisions) and
+    the tool stays on the plate.
+    """
+    for name in ("hydroelastic_modulus", "slab_thickness"):
+        if not getattr(config, name) > 0:
+            raise ValueError(f"plate_contact.{name} must be > 0, got {getattr(config, name)}")
+    properties = ProximityProperties()
+    AddCompliantHydroelasticPropertiesForHalfSpace(
+        config.slab_thickness, config.hydroelastic_modulus, properties)
+    AddContactMaterial(dissipation=config.hunt_crossley_dissipation,
+                       friction=CoulombFriction(config.mu_static, config.mu_dynamic),
+                       properties=properties)
+    properties.AddProperty("material", "relaxation_time", config.relaxation_time)
+    plate = plant.GetBodyByName(PLATE_MODEL)
+    return plant.RegisterCollisionGeometry(plate, RigidTransform(), HalfSpace(), "surface",
+                                           properties)
+
+
+def _sensor_weld(plant: MultibodyPlant):
+    tool_body = plant.GetBodyByName("tool", plant.GetModelInstanceByName(TOOL_MODEL))
+    for joint_index in plant.GetJointIndices(tool_body.model_instance()):
+        joint = plant.get_joint(joint_index)
+        if joint.child_body().index() == tool_body.index():
+            return joint
+    raise RuntimeError("no weld joint carries the tool: check the model directives")
+
+
+def _filter_collisions(plant: MultibodyPlant, scene_graph):
+    """Arm, sensor and tool never collide among themselves nor with the pedestal they
+    stand on; the plate, the sensor and the tool do not touch the table in the contact
+    model (PlateSupport carries the plate, and the tool meets the table only through it)."""
+    def geometries(model_names):
+        ids = []
+        for name in model_names:
+            for body_index in plant.GetBodyIndices(plant.GetModelInstanceByName(name)):
+                ids += plant.GetCollisionGeometriesForBody(plant.get_body(body_index))
+        return GeometrySet(ids)
+    manager = scene_graph.collision_filter_manager()
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(
+        geometries([ARM_MODEL, "ft_sensor", TOOL_MODEL])))
+    pedestal = plant.GetBodyByName("pedestal")
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+        GeometrySet(plant.GetCollisionGeometriesForBody(pedestal)),
+        geometries([ARM_MODEL, "ft_sensor", TOOL_MODEL])))
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+        geometries([PLATE_MODEL, "ft_sensor", TOOL_MODEL]), geometries(["workcell"])))
+    # The plate's collision geometry is a half-space: only the tool may touch it.
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+        geometries([PLATE_MODEL]), geometries([ARM_MODEL, "ft_sensor"])))
+
+
+def tool_stiffness_report(config: StationConfig = StationConfig()):
+    """The normal stiffness (N/m) at the tool of each element of the chain and in series."""
+    arm_plant = MakeArmPlant()
+    q = np.asarray(config.q_initial, dtype=float)
+    kp, _ = joint_pd_gains(arm_plant, q, config.servo)
+    context = arm_plant.CreateDefaultContext()
+    arm_plant.SetPositions(context, q)
+    tcp = arm_plant.GetFrameByName(TCP_FRAME)
+    from pydrake.multibody.tree import JacobianWrtVariable
+    J = arm_plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, tcp, np.zeros(3), arm_plant.world_frame(), tcp)
+    Jz = J[5, :]
+    k_servo = 1.0 / float(Jz @ (Jz / kp))
+    contact = contact_stiffness(config.plate_contact)
+    k_support = config.plate_support.table_stiffness
+    k_total = 1.0 / (1 / k_servo + 1 / contact + 1 / k_support)
+    return {"servo_N_per_m": k_servo, "contact_N_per_m": contact,
+            "support_N_per_m": k_support, "series_N_per_m": k_total}
+
+
+def contact_stiffness(config: PlateContactConfig = PlateContactConfig(), face_side=0.043):
+    """Hydroelastic normal stiffness of the tool face on the plate: E·A / slab (N/m)."""
+    return config.hydroelastic_modulus * face_side ** 2 / config.slab_thickness

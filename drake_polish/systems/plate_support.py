@@ -1,0 +1,354 @@
+"""PlateSupport: what holds the plate — the table, a hand at one corner — as a force system.
+
+The plate is a rigid free body in the MultibodyPlant; it carries the contact geometry and
+the inertia of the sheet. What the tool feels of the sheet's flexibility comes from this
+system: a reduced ("driving-point") model of a flexible sheet. At every plant step it finds
+the point s of the sheet under the tool centre point and holds the plate there with:
+
+* a normal spring-damper pulling point s to its unloaded height h(s), with the local
+  stiffness k(s) a point load meets there;
+* a rotational spring-damper pulling the plate normal at s toward the unloaded sheet's
+  normal there, with stiffness k(s)·ℓ² (ℓ = rotational_length);
+* in-plane springs holding the plate origin and yaw to the support frame (fixturing or
+  friction with the table), and the plate's weight carried at its centre of mass.
+
+The unloaded sheet, and so h(s) and k(s):
+
+* Resting on the table: flat, k(s) = table_stiffness everywhere.
+* Held at one corner, lifted by H (keyframe `lift`): the sheet leaves the table along a line
+  perpendicular to the diagonal through the held corner, at distance free_span D from it
+  (3 mm polycarbonate is stiff enough to lift nearly straight: its heavy-elastica lift-off
+  length exceeds the 0.57 m diagonal). With ξ the distance from that line toward the
+  corner, the unloaded height is h = H·ξ/D, and a point load at 0 < ξ < D meets the
+  bending of a beam of span D (simply supported by the table line and the hand):
+
+      1/k_hanging(ξ) = ξ²(D-ξ)²/(3·EI·D) + (ξ/D)²/k_hand + (1-ξ/D)²/k_table,
+
+  in parallel, once pushed down through the gap h to the table, with the table itself:
+  f(u) = u·k_hanging + k_table·max(0, u - h). This is where the compliance gradient comes
+  from: a tool circling on a sheet held at one corner meets soft bending on the lifted side
+  and the table's stiffness where it pushes the sheet down onto it.
+
+Keyframes (piecewise linear in time) move and tilt the support frame, scale every stiffness,
+and lift the held corner: a scenario changes what the tool feels only through the support,
+never by touching a sensor reading.
+
+Input ports: body_poses (the plant's), plate_state (the plate's 13 positions and velocities).
+Output ports: spatial_forces (to the plant's applied_spatial_force input), support_state:
+    [x y z of the support frame origin (m, world), roll pitch yaw of the support frame
+     (rad, Drake's RollPitchYaw), k(s) at the tool (N/m), lift H (m), u (m), s_x, s_y (m)].
+"""
+
+import dataclasses
+import math
+from typing import List
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+
+SUPPORT_STATE_SIZE = 11
+
+
+@dataclasses.dataclass
+class SupportKeyframe:
+    """The support at one instant; values in between are interpolated linearly.
+
+    Attributes:
+        time: s.
+        offset: translation of the support frame from its rest pose (m), in the rest frame.
+        rpy_deg: roll, pitch, yaw of the support frame about the pivot (degrees).
+        stiffness_scale: factor on every stiffness of the support (1 = nominal).
+        lift: height the held corner is lifted above the table (m); 0 = resting.
+    """
+    time: float = 0.0
+    offset: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy_deg: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    stiffness_scale: float = 1.0
+    lift: float = 0.0
+
+
+@dataclasses.dataclass
+class PlateSupportConfig:
+    """Parameters of the plate's support. Defaults: a 400x400x3 mm polycarbonate sheet.
+
+    Attributes:
+        table_stiffness: normal stiffness under the tool of the sheet lying on the table
+            (N/m): the compliant mount the trial set-up needed (5e3 N/m).
+        damping_ratio: of the normal and rotational springs, per the plate's mass (-).
+        rotational_length: ℓ, rotational stiffness = k(s)·ℓ² (m); 0.1155 m = 0.4/√12 is
+            that of a rigid 0.4 m plate on a uniform table.
+        inplane_stiffness: translational fixturing in the plate plane (N/m).
+        yaw_stiffness: fixturing about the normal (N·m/rad).
+        sheet_bending_stiffness: EI of the held sheet along the diagonal (N·m²):
+            2.3 GPa · (3 mm)³/12 · 0.2 m effective width = 1.035.
+        free_span: D, from the line where the held sheet leaves the table to the held
+            corner (m).
+        hand_stiffness: the hand's grip at the held corner (N/m).
+        held_corner: the held corner in the plate frame (m).
+        half_size: half the side of the plate (m); the tool point is clamped to the plate.
+        pivot: the point the support rotates about, in its rest frame (m).
+        keyframes: the support over time (at least one).
+    """
+    table_stiffness: float = 5.0e3
+    damping_ratio: float = 0.3
+    rotational_length: float = 0.1155
+    inplane_stiffness: float = 2.0e4
+    yaw_stiffness: float = 100.0
+    sheet_bending_stiffness: float = 1.035
+    free_span: float = 0.5
+    hand_stiffness: float = 2.0e3
+    held_corner: List[float] = dataclasses.field(default_factory=lambda: [0.2, 0.2])
+    half_size: float = 0.2
+    pivot: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    keyframes: List[SupportKeyframe] = dataclasses.field(
+        default_factory=lambda: [SupportKeyframe()])
+
+    def validate(self):
+        for name in ("table_stiffness", "rotational_length", "inplane_stiffness",
+                     "yaw_stiffness", "sheet_bending_stiffness", "free_span",
+                     "hand_stiffness", "half_size"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"plate support: {name} must be > 0, got "
+                                 f"{getattr(self, name)}")
+        if not self.damping_ratio >= 0:
+            raise ValueError(f"plate support: damping_ratio must be >= 0, got "
+                             f"{self.damping_ratio}")
+        if not self.keyframes:
+            raise ValueError("plate support: keyframes needs at least one entry")
+        times = [k.time for k in self.keyframes]
+        if any(b < a for a, b in zip(times, times[1:])):
+            raise ValueError(f"plate support: keyframe times must not decrease, got {times}")
+        for k in self.keyframes:
+            if not k.stiffness_scale > 0:
+                raise ValueError(f"plate support: stiffness_scale must be > 0, got "
+                                 f"{k.stiffness_scale} at t = {k.time}")
+            if not k.lift >= 0:
+                raise ValueError(f"plate support: lift must be >= 0, got {k.lift} at "
+                                 f"t = {k.time}")
+        return self
+
+
+def keyframe_table(keyframes: List[SupportKeyframe]):
+    """(times, rows): rows = [offset(3), rpy (rad, 3), stiffness_scale, lift] per keyframe."""
+    times = np.array([k.time for k in keyframes], dtype=float)
+    rows = np.array([list(k.offset) + list(np.radians(k.rpy_deg))
+                     + [k.stiffness_scale, k.lift] for k in keyframes], dtype=float)
+    return times, rows
+
+
+def interpolate_keyframes(table, t: float):
+    """(offset, rpy_rad, stiffness_scale, lift) at time t, held beyond the ends."""
+    times, rows = table
+    if t <= times[0] or len(times) == 1:
+        values = rows[0]
+    elif t >= times[-1]:
+        values = rows[-1]
+    else:
+        i = int(np.searchsorted(times, t, side="right"))
+        w = (t - times[i - 1]) / (times[i] - times[i - 1])
+        values = (1 - w) * rows[i - 1] + w * rows[i]
+    return values[:3], values[3:6], float(values[6]), float(values[7])
+
+
+# 3-vector helpers on tuples of floats (numpy's per-call cost is ~1-15 µs on 3-vectors).
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _scale(k, a):
+    return (k * a[0], k * a[1], k * a[2])
+
+
+def _mat_vec(R, v):
+    return (_dot(R[0], v), _dot(R[1], v), _dot(R[2], v))
+
+
+def _mat_t_vec(R, v):
+    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
+            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
+            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
+
+
+def hanging_sheet(xi, lift, config: PlateSupportConfig, scale: float):
+    """(h, dh/dξ, k_hanging) of the corner-held sheet at ξ; k_hanging = 0 off the free span."""
+    D = config.free_span
+    if lift <= 0 or xi <= 0:
+        return 0.0, 0.0, 0.0
+    x = min(xi, D)
+    compliance = (x * x * (D - x) ** 2 / (3.0 * config.sheet_bending_stiffness * D)
+                  + (x / D) ** 2 / config.hand_stiffness
+                  + (1.0 - x / D) ** 2 / config.table_stiffness) / scale
+    return lift * x / D, (lift / D if xi < D else 0.0), 1.0 / compliance
+
+
+def _floating_joint(plant, body):
+    for index in plant.GetJointIndices(body.model_instance()):
+        joint = plant.get_joint(index)
+        if joint.child_body().index() == body.index() and joint.num_velocities() == 6:
+            return joint
+    raise ValueError(f"{body.name()} is not a free body")
+
+
+class PlateSupport(LeafSystem):
+    """Holds the plate: the table and a hand at one corner (see the module docstring)."""
+
+    def __init__(self, plant, plate_body, tcp_frame, X_W_rest: RigidTransform,
+                 config=PlateSupportConfig()):
+        super().__init__()
+        self._config = config.validate()
+        self._plate_index = plate_body.index()
+        self._tool_index = tcp_frame.body().index()
+        self._p_ToolTcp = tcp_frame.GetFixedPoseInBodyFrame().translation()
+        self._X_W_rest = X_W_rest
+        self._mass = plate_body.default_mass()
+        self._p_PCom = tuple(plate_body.default_com())
+        self._weight_support = tuple(-self._mass * plant.gravity_field().gravity_vector())
+        self._applied = ExternallyAppliedSpatialForce()
+        self._applied.body_index = plate_body.index()
+        self._applied.p_BoBq_B = np.zeros(3)
+        I = plate_body.default_rotational_inertia().CopyToFullMatrix3()
+        self._inplane_inertia = float(I[0, 0])
+        corner = np.asarray(config.held_corner, dtype=float)
+        self._corner_distance = float(np.linalg.norm(corner))
+        self._diagonal = tuple(corner / self._corner_distance)
+        self._keyframes = keyframe_table(config.keyframes)
+        self._pose_cache = (None, None)
+        self._report_rpy = False
+        self._R_WF = plant.CalcRelativeTransform(
+            plant.CreateDefaultContext(), plant.world_frame(),
+            _floating_joint(plant, plate_body).frame_on_parent()).rotation().matrix().tolist()
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._plate_state_port = self.DeclareVectorInputPort("plate_state", 13)
+        self._forces_port = self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_forces)
+        self.DeclareVectorOutputPort("support_state", SUPPORT_STATE_SIZE, self._calc_state)
+
+    def support_pose(self, t: float):
+        """(p_WS, R_WS, z, x, y axes of S): the unloaded sheet's frame at time t.
+
+        Recomputed only when the interpolated offset or angles change (cheap in the
+        resting phases, which are most of a run).
+        """
+        offset, rpy, _, _ = interpolate_keyframes(self._keyframes, t)
+        key = tuple(offset) + tuple(rpy)
+        if self._pose_cache[0] == key:
+            return self._pose_cache[1]
+        pivot = np.asarray(self._config.pivot, dtype=float)
+        X_rest_S = (RigidTransform(offset + pivot)
+                    @ RigidTransform(RotationMatrix(RollPitchYaw(rpy)))
+                    @ RigidTransform(-pivot))
+        X_WS = self._X_W_rest @ X_rest_S
+        R = X_WS.rotation().matrix()
+        value = (tuple(X_WS.translation()), R, tuple(R[:, 2]), tuple(R[:, 0]), tuple(R[:, 1]))
+        self._pose_cache = (key, value)
+        return value
+
+    def _evaluate(self, context):
+        """Everything the support computes at the current context (one place for both ports).
+
+        Plain float arithmetic on 3-tuples: this runs at every plant step, and numpy's
+        per-call overhead on 3-vectors would dominate the simulation's cost.
+        """
+        cfg = self._config
+        t = context.get_time()
+        _, _, scale, lift = interpolate_keyframes(self._keyframes, t)
+        p_WS, R_WS, z_S, x_S, y_S = self.support_pose(t)
+        poses = self._poses_port.Eval(context)
+        X_WP = poses[self._plate_index]
+        R_WP = X_WP.rotation().matrix().tolist()
+        p_WP = X_WP.translation().tolist()
+        # The plate's floating joint is relative to its (fixed) parent frame F.
+        v = self._plate_state_port.Eval(context)[7:].tolist()
+        w_WP = _mat_vec(self._R_WF, v[:3])
+        v_WP = _mat_vec(self._R_WF, v[3:])
+
+        # The sheet point under the tool, in the plate frame (clamped to the plate).
+        p_WTcp = (poses[self._tool_index] @ self._p_ToolTcp).tolist()
+        s_P = _mat_t_vec(R_WP, _sub(p_WTcp, p_WP))
+        half = cfg.half_size
+        s_P = (min(max(s_P[0], -half), half), min(max(s_P[1], -half), half), 0.0)
+        r_W = _mat_vec(R_WP, s_P)
+        p_Ws = _add(p_WP, r_W)
+        v_Ws = _add(v_WP, _cross(w_WP, r_W))
+
+        # The unloaded sheet at s (in rest coordinates, which s_P approximates).
+        dx, dy = self._diagonal
+        xi = s_P[0] * dx + s_P[1] * dy - (self._corner_distance - cfg.free_span)
+        h, dh_dxi, k_hang = hanging_sheet(xi, lift, cfg, scale)
+        k_table = cfg.table_stiffness * scale
+        u = h - _dot(z_S, _sub(p_Ws, p_WS))
+        u_dot = -_dot(z_S, v_Ws)
+        if k_hang > 0:
+            bottomed = u > h
+            f = k_hang * u + (k_table * (u - h) if bottomed else 0.0)
+            k_local = k_hang + (k_table if bottomed else 0.0)
+        else:
+            f, k_local = k_table * u, k_table
+        c = 2.0 * cfg.damping_ratio * math.sqrt(k_local * self._mass)
+        f_W = _scale(f + c * u_dot, z_S)
+
+        # Tilt of the plate normal toward the unloaded sheet's normal at s.
+        g = dh_dxi
+        n_des = _sub(z_S, _add(_scale(g * dx, x_S), _scale(g * dy, y_S)))
+        n_des = _scale(1.0 / math.sqrt(_dot(n_des, n_des)), n_des)
+        n_P = (R_WP[0][2], R_WP[1][2], R_WP[2][2])
+        theta = _cross(n_P, n_des)
+        theta = _sub(theta, _scale(_dot(theta, n_des), n_des))
+        w_inplane = _sub(w_WP, _scale(_dot(w_WP, n_des), n_des))
+        k_theta = k_local * cfg.rotational_length ** 2
+        c_theta = 2.0 * cfg.damping_ratio * math.sqrt(k_theta * self._inplane_inertia)
+        tau_W = _sub(_scale(k_theta, theta), _scale(c_theta, w_inplane))
+
+        # In-plane fixturing of the plate origin and yaw.
+        d = _sub(p_WP, p_WS)
+        d_inplane = _sub(d, _scale(_dot(d, z_S), z_S))
+        v_inplane = _sub(v_WP, _scale(_dot(v_WP, z_S), z_S))
+        k_ip = cfg.inplane_stiffness * scale
+        c_ip = 2.0 * math.sqrt(k_ip * self._mass)
+        f_fix = _add(_scale(-k_ip, d_inplane), _scale(-c_ip, v_inplane))
+        x_P = (R_WP[0][0], R_WP[1][0], R_WP[2][0])
+        yaw = math.atan2(_dot(x_P, y_S), _dot(x_P, x_S))
+        k_yaw = cfg.yaw_stiffness * scale
+        c_yaw = 2.0 * math.sqrt(k_yaw * 2.0 * self._inplane_inertia)
+        tau_yaw = _scale(-k_yaw * yaw - c_yaw * _dot(w_WP, z_S), z_S)
+
+        # Weight carried at the centre of mass.
+        f_weight = self._weight_support
+        r_com = _mat_vec(R_WP, self._p_PCom)
+
+        force = _add(_add(f_W, f_fix), f_weight)
+        torque = _add(_add(_cross(r_W, f_W), tau_W), _add(tau_yaw, _cross(r_com, f_weight)))
+        rpy = RollPitchYaw(RotationMatrix(R_WS)).vector() if self._report_rpy else (0, 0, 0)
+        state = (tuple(p_WS) + tuple(rpy) + (k_local, lift, u, s_P[0], s_P[1]))
+        return torque, force, state
+
+    def _calc_forces(self, context, output):
+        torque, force, _ = self._evaluate(context)
+        applied = self._applied
+        applied.F_Bq_W = SpatialForce(np.array(torque), np.array(force))
+        output.set_value([applied])
+
+    def _calc_state(self, context, output):
+        self._report_rpy = True
+        _, _, state = self._evaluate(context)
+        self._report_rpy = False
+        output.SetFromVector(state)
