@@ -23,9 +23,10 @@ computes it.
 
 Imperfections the controller must tolerate, with their magnitudes:
     * joint friction: viscous damping 5.0 N·m·s/rad on every joint (the published value);
-    * servo lag: the commanded velocity passes a first-order lag at `servo_lag_hz` (30 Hz)
-      and is integrated to the position target, so the velocity tracking bandwidth is near
-      30 Hz (f_RC of Section 8.1);
+    * servo lag: the commanded velocity passes a first-order lag at `servo_lag_hz` (70 Hz)
+      and is integrated to the position target of a PD at `pd_frequency_hz` (70 Hz): a
+      velocity step is followed with the time constant of a 30 Hz lag on the shoulder and
+      elbow joints and of a 23 Hz lag on the last wrist joint (f_RC ≈ 30 Hz, Section 8.1);
     * sensor noise: seeded Gaussian, 0.03 N and 3e-4 N·m per axis at the plant rate;
     * communication delay: none inside the station; the diagram can add k samples.
 """
@@ -86,8 +87,8 @@ class JointServoConfig:
         pd_damping_ratio: damping ratio of each joint's PD loop (-).
         gravity_compensation: feed forward the arm's (with sensor and tool) gravity torques.
     """
-    servo_lag_hz: float = 30.0
-    pd_frequency_hz: float = 40.0
+    servo_lag_hz: float = 70.0
+    pd_frequency_hz: float = 70.0
     pd_damping_ratio: float = 1.0
     gravity_compensation: bool = True
 
@@ -150,12 +151,18 @@ def MakeArmPlant(time_step: float = 0.0) -> MultibodyPlant:
 
 
 def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
-    """(kp, kd) per joint: kp = M_ii·ω², kd = 2ζ·M_ii·ω at configuration q."""
+    """(kp, kd) per joint: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω at configuration q.
+
+    M_ii is the joint's inertia at q and b_i its viscous friction. The b_i·ω term keeps the
+    wrist joints, whose friction (5 N·m·s/rad) dwarfs their inertia, from lagging by b/kp:
+    without it joint 7 follows a velocity step at 1.6 Hz instead of ~30 Hz.
+    """
     context = arm_plant.CreateDefaultContext()
     arm_plant.SetPositions(context, q)
     M = np.diag(arm_plant.CalcMassMatrix(context))
+    b = np.array([arm_plant.GetJointByName(f"right_j{i}").default_damping() for i in range(7)])
     w = 2 * np.pi * config.pd_frequency_hz
-    return M * w * w, 2 * config.pd_damping_ratio * M * w
+    return M * w * w + b * w, 2 * config.pd_damping_ratio * M * w
 
 
 def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
@@ -171,8 +178,13 @@ def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
     return system
 
 
-def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None):
-    """Builds the station Diagram (see the module docstring). Systems are named."""
+def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
+                         visualization_period: float = 1 / 32):
+    """Builds the station Diagram (see the module docstring). Systems are named.
+
+    With a `meshcat`, a MeshcatVisualizer publishes the illustration geometry every
+    `visualization_period` seconds of simulated time.
+    """
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     load_cell(plant)
@@ -258,8 +270,8 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None):
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:
-        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
-                                       MeshcatVisualizerParams(role=Role.kIllustration))
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
+            role=Role.kIllustration, publish_period=visualization_period))
     station = builder.Build()
     station.set_name("station")
     _KEEP_ALIVE[id(station)] = arm_plant  # InverseDynamics refers to it

@@ -142,13 +142,13 @@ def rotation_to_rpy(R):
     return r, p, y
 
 
-def clean(v, digits=9):
+def clean(v, digits=15):
     v = float(np.round(v, digits))
     return 0.0 if v == 0 else v
 
 
 def fmt(values):
-    return " ".join(f"{clean(v):.9g}" for v in values)
+    return " ".join(repr(clean(v)) for v in values)
 
 
 def pose_text(X):
@@ -168,10 +168,10 @@ def inertial_in(X_D_L, name):
 def inertial_xml(m, com, I):
     return f"""      <inertial>
         <pose>{fmt(com)} 0 0 0</pose>
-        <mass>{m:.9g}</mass>
+        <mass>{m!r}</mass>
         <inertia>
-          <ixx>{clean(I[0, 0]):.9g}</ixx><ixy>{clean(I[0, 1]):.9g}</ixy><ixz>{clean(I[0, 2]):.9g}</ixz>
-          <iyy>{clean(I[1, 1]):.9g}</iyy><iyz>{clean(I[1, 2]):.9g}</iyz><izz>{clean(I[2, 2]):.9g}</izz>
+          <ixx>{clean(I[0, 0])!r}</ixx><ixy>{clean(I[0, 1])!r}</ixy><ixz>{clean(I[0, 2])!r}</ixz>
+          <iyy>{clean(I[1, 1])!r}</iyy><iyz>{clean(I[1, 2])!r}</iyz><izz>{clean(I[2, 2])!r}</izz>
         </inertia>
       </inertial>
 """
@@ -236,11 +236,13 @@ def make_sdf():
                 f"{name}_segment",
                 f"<cylinder><radius>{r:.3f}</radius><length>{length:.6f}</length></cylinder>",
                 X_seg, red)
-        # Joint housing at the child end: a short cylinder along the next joint axis.
+        # Joint housing at the child end: a short cylinder along the next joint axis. The
+        # last one (the flange) ends at the flange face, where the sensor is mounted.
+        X_housing = Trans(0, 0, -r) if i == 6 else np.eye(4)
         geometry += geometry_xml(
             f"{name}_housing",
             f"<cylinder><radius>{r:.3f}</radius><length>{2 * r:.3f}</length></cylinder>",
-            np.eye(4), grey if i == 6 else red)
+            X_housing, grey if i == 6 else red)
         links.append(f"""    <link name="{name}">
       <pose relative_to="{'base' if i == 0 else f'right_l{i - 1}'}">{pose_text(np.linalg.inv(X_DH[i]) @ X_DH[i + 1])}</pose>
 {inertial_xml(m, com, I)}{geometry}    </link>

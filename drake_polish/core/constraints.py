@@ -30,4 +30,11 @@ def modified_constraint(sigma, sigma_prev, kc, ts: float) -> np.ndarray:
     if ts <= 0:
         raise ValueError(f"the control period must be positive, got {ts}")
     sigma = np.asarray(sigma, dtype=float)
-    return sigma + np.asarray(kc, dtype=float) * (sigma - np.asarray(sigma_prev)) / ts
+    sigma_prev = np.asarray(sigma_prev, dtype=float)
+    kc = np.asarray(kc, dtype=float)
+    if sigma_prev.shape != sigma.shape:
+        raise ValueError(f"sigma_prev has shape {sigma_prev.shape}, sigma {sigma.shape}")
+    if kc.ndim != 0 and kc.shape != sigma.shape:
+        raise ValueError(f"kc must be a scalar or of sigma's shape {sigma.shape}, "
+                         f"got {kc.shape}")
+    return sigma + kc * (sigma - sigma_prev) / ts

@@ -60,8 +60,13 @@ class ForceTorqueSensor(LeafSystem):
         if tcp_frame.body().index() != tool.index():
             raise ValueError("the TCP frame must be attached to the tool body")
         self._tool_mass = tool.default_mass() if config.compensate_tool_weight else 0.0
-        self._p_ToolCom = tool.default_com()
-        self._gravity_W = plant.gravity_field().gravity_vector()
+        self._weight_W = self._tool_mass * plant.gravity_field().gravity_vector()
+        X_TcpTool = self._X_ToolTcp.inverse()
+        X_TcpJc = X_TcpTool @ self._X_ToolJc
+        self._R_TcpJc = X_TcpJc.rotation().matrix().tolist()
+        self._R_TcpTool = X_TcpTool.rotation().matrix().tolist()
+        self._p_JcTcp_Tcp = tuple(-X_TcpJc.translation())
+        self._p_TcpCom_Tcp = tuple(X_TcpTool @ tool.default_com())
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._poses_port = self.DeclareAbstractInputPort(
@@ -69,22 +74,32 @@ class ForceTorqueSensor(LeafSystem):
         self.DeclareVectorOutputPort("wrench", 6, self._calc_wrench)
 
     def _calc_wrench(self, context, output):
-        reactions = self._reaction_port.Eval(context)
-        X_WTool = self._poses_port.Eval(context)[self._tool_index]
-        # Reaction on the tool at Jc, expressed in Jc; re-express in the tool frame.
-        F_Jc_Jc = reactions[self._joint_index]
-        R_ToolJc = self._X_ToolJc.rotation()
-        F_ToolJc_Tool = SpatialForce(R_ToolJc @ F_Jc_Jc.rotational(),
-                                     R_ToolJc @ F_Jc_Jc.translational())
-        F_Tcp_Tool = F_ToolJc_Tool.Shift(self._X_ToolTcp.translation()
-                                         - self._X_ToolJc.translation())
-        torque = np.array(F_Tcp_Tool.rotational())
-        force = np.array(F_Tcp_Tool.translational())
+        # Plain float arithmetic: this runs at every plant step (numpy's per-call cost on
+        # 3-vectors would dominate).
+        F_Jc_Jc = self._reaction_port.Eval(context)[self._joint_index]
+        tau = F_Jc_Jc.rotational().tolist()
+        f = F_Jc_Jc.translational().tolist()
+        R = self._R_TcpJc
+        # Re-express in the TCP frame and shift the moment from Jc to the TCP:
+        # τ_Tcp = τ_Jc - p_JcTcp × f.
+        f_T = [R[0][0] * f[0] + R[0][1] * f[1] + R[0][2] * f[2],
+               R[1][0] * f[0] + R[1][1] * f[1] + R[1][2] * f[2],
+               R[2][0] * f[0] + R[2][1] * f[1] + R[2][2] * f[2]]
+        t_T = [R[0][0] * tau[0] + R[0][1] * tau[1] + R[0][2] * tau[2],
+               R[1][0] * tau[0] + R[1][1] * tau[1] + R[1][2] * tau[2],
+               R[2][0] * tau[0] + R[2][1] * tau[1] + R[2][2] * tau[2]]
+        px, py, pz = self._p_JcTcp_Tcp
+        t_T = [t_T[0] - (py * f_T[2] - pz * f_T[1]),
+               t_T[1] - (pz * f_T[0] - px * f_T[2]),
+               t_T[2] - (px * f_T[1] - py * f_T[0])]
         if self._tool_mass > 0:
-            # The weight at the COM, shifted to the TCP, in the tool frame.
-            w_Tool = X_WTool.rotation().inverse() @ (self._tool_mass * self._gravity_W)
-            r = self._p_ToolCom - self._X_ToolTcp.translation()
-            force = force + w_Tool
-            torque = torque + np.cross(r, w_Tool)
-        R_TcpTool = self._X_ToolTcp.rotation().inverse()
-        output.SetFromVector(-np.concatenate([R_TcpTool @ force, R_TcpTool @ torque]))
+            # The tool's weight at its COM, in the TCP frame, moment about the TCP.
+            R_WT = self._poses_port.Eval(context)[self._tool_index].rotation().matrix()
+            g = (R_WT.T @ self._weight_W).tolist()
+            w = [self._R_TcpTool[i][0] * g[0] + self._R_TcpTool[i][1] * g[1]
+                 + self._R_TcpTool[i][2] * g[2] for i in range(3)]
+            rx, ry, rz = self._p_TcpCom_Tcp
+            f_T = [f_T[0] + w[0], f_T[1] + w[1], f_T[2] + w[2]]
+            t_T = [t_T[0] + ry * w[2] - rz * w[1], t_T[1] + rz * w[0] - rx * w[2],
+                   t_T[2] + rx * w[1] - ry * w[0]]
+        output.SetFromVector([-f_T[0], -f_T[1], -f_T[2], -t_T[0], -t_T[1], -t_T[2]])

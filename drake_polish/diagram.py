@@ -1,0 +1,171 @@
+"""MakePolishingDiagram: the one place that wires a whole polishing experiment.
+
+    station.wrench ─► ForceSensorFilter ─► SlidingModeForceTask ◄─► SwitchingGainAdapter
+    station.arm_state ─► ToolKinematics ─► (Jn) Level 1, (p, J) TrackingTask ◄─ ReferencePath
+    station.arm_state ─► HomeConfigurationTask
+    Levels 1-3 ─► TaskPrioritySolver ─► VelocityCommandIntegrator ─► [delay] ─► station
+
+Every control system updates on the one period Ts; everything between the force read and
+the integrator is computed from its inputs, so the command sent at tick k uses the force
+read at tick k (the paper's loop), with the one sample of zero-order hold to tick k+1.
+"""
+
+import dataclasses
+from typing import Dict, Optional
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput
+
+from drake_polish.scenario import PolishingScenario
+from drake_polish.station import (BASE_FRAME, PLATE_MODEL, TCP_FRAME, MakeArmPlant,
+                                  MakePolishingStation)
+from drake_polish.systems.force_filter import ForceSensorFilter
+from drake_polish.systems.ground_truth import GroundTruth
+from drake_polish.systems.home_task import HomeConfigurationTask
+from drake_polish.systems.kinematics import ToolKinematics
+from drake_polish.systems.reference import ReferencePath, reference_xy
+from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
+from drake_polish.systems.switching_gain_adapter import SwitchingGainAdapter
+from drake_polish.systems.task_priority_solver import TaskPrioritySolver
+from drake_polish.systems.timing import TickTimer
+from drake_polish.systems.tracking_task import TrackingTask
+from drake_polish.systems.velocity_integrator import VelocityCommandIntegrator
+
+# Signals logged at every control tick: name -> (system name, output port name).
+LOGGED_SIGNALS = {
+    "wrench": ("force_filter", "y0"),
+    "phi": ("level1_sliding_mode", "phi"),
+    "sigma": ("level1_sliding_mode", "sigma"),
+    "engaged": ("level1_sliding_mode", "engaged"),
+    "switching_gain": ("switching_gain_adapter", "switching_gain"),
+    "adapted": ("switching_gain_adapter", "adapted"),
+    "pose": ("tool_kinematics", "pose"),
+    "pose_ref": ("reference_path", "pose_ref"),
+    "tracking_error": ("level2_tracking", "error"),
+    "qdot_command": ("velocity_integrator", "qdot_command"),
+    "level1_min_singular_value": ("task_priority_solver", "level1_min_singular_value"),
+    "truth": ("ground_truth", "truth"),
+}
+STATION_SIGNALS = {"arm_state": "arm_state", "support_state": "support_state",
+                   "wrench_raw": "wrench"}
+
+
+@dataclasses.dataclass
+class PolishingDiagram:
+    """The built diagram and handles to what a runner needs."""
+    diagram: object
+    station: object
+    loggers: Dict[str, object]
+    timer: TickTimer
+    start_pose: np.ndarray
+    X_W_base: object
+
+
+def _with_period(config, period):
+    return dataclasses.replace(config, period=period)
+
+
+def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
+                         timer: Optional[TickTimer] = None) -> PolishingDiagram:
+    """Builds the experiment of `scenario` (see the module docstring). Systems are named."""
+    ctrl = scenario.controller
+    h = scenario.station.plant.time_step
+    Ts = ctrl.period
+    timer = timer if timer is not None else TickTimer(Ts)
+    builder = DiagramBuilder()
+    station = builder.AddSystem(MakePolishingStation(
+        scenario.station, meshcat, 1.0 / scenario.recording_fps))
+    plant = station.GetSubsystemByName("plant")
+
+    force_filter = builder.AddNamedSystem("force_filter", ForceSensorFilter(
+        dataclasses.replace(ctrl.sensor_filter, time_step=h)))
+    builder.Connect(station.GetOutputPort("wrench"), force_filter.get_input_port())
+
+    arm_plant = MakeArmPlant()
+    kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
+        arm_plant, TCP_FRAME, BASE_FRAME, timer))
+    arm_state = station.GetOutputPort("arm_state")
+    builder.Connect(arm_state, kinematics.get_input_port())
+
+    level1 = builder.AddNamedSystem("level1_sliding_mode", SlidingModeForceTask(
+        _with_period(ctrl.level1, Ts), timer=timer))
+    adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
+        ctrl.switching_gain, Ts, timer=timer))
+    builder.Connect(force_filter.get_output_port(), level1.GetInputPort("wrench"))
+    builder.Connect(kinematics.GetOutputPort("Jn"), level1.GetInputPort("Jn"))
+    builder.Connect(arm_state, level1.GetInputPort("arm_state"))
+    builder.Connect(adapter.GetOutputPort("switching_gain"), level1.GetInputPort("switching_gain"))
+    builder.Connect(level1.GetOutputPort("phi"), adapter.GetInputPort("phi"))
+    builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
+
+    start_pose = kinematics.evaluate(scenario.station.q_initial)[0]
+    reference = builder.AddNamedSystem("reference_path", ReferencePath(
+        scenario.reference, start_pose, Ts))
+    builder.Connect(level1.GetOutputPort("engaged"), reference.GetInputPort("engaged"))
+    level2 = builder.AddNamedSystem("level2_tracking", TrackingTask(
+        _with_period(ctrl.level2, Ts), timer=timer))
+    builder.Connect(kinematics.GetOutputPort("pose"), level2.GetInputPort("pose"))
+    builder.Connect(kinematics.GetOutputPort("J"), level2.GetInputPort("J"))
+    builder.Connect(arm_state, level2.GetInputPort("arm_state"))
+    builder.Connect(reference.GetOutputPort("pose_ref"), level2.GetInputPort("pose_ref"))
+
+    level3 = builder.AddNamedSystem("level3_home", HomeConfigurationTask(ctrl.level3, timer))
+    builder.Connect(arm_state, level3.GetInputPort("arm_state"))
+
+    solver = builder.AddNamedSystem("task_priority_solver", TaskPrioritySolver(
+        [3, level2.num_rows, 7], 7, ctrl.rcond, timer))
+    for i, task in enumerate((level1, level2, level3), start=1):
+        builder.Connect(task.GetOutputPort("A"), solver.GetInputPort(f"A_{i}"))
+        builder.Connect(task.GetOutputPort("b"), solver.GetInputPort(f"b_{i}"))
+    integrator = builder.AddNamedSystem("velocity_integrator", VelocityCommandIntegrator(
+        Ts, 7, timer=timer))
+    builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
+
+    command = integrator.get_output_port()
+    if ctrl.communication_delay_samples > 0:
+        delay = builder.AddNamedSystem("communication_delay", DiscreteTimeDelay(
+            Ts, int(ctrl.communication_delay_samples), 7))
+        builder.Connect(command, delay.get_input_port())
+        command = delay.get_output_port()
+    builder.Connect(command, station.GetInputPort("qdot_command"))
+
+    truth = builder.AddNamedSystem("ground_truth", GroundTruth(
+        plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL)))
+    builder.Connect(station.GetOutputPort("body_poses"), truth.GetInputPort("body_poses"))
+    builder.Connect(station.GetOutputPort("contact_results"),
+                    truth.GetInputPort("contact_results"))
+
+    loggers = {}
+    systems = {s.get_name(): s for s in (force_filter, level1, adapter, kinematics, reference,
+                                         level2, integrator, solver, truth)}
+    for name, (system_name, port_name) in LOGGED_SIGNALS.items():
+        loggers[name] = LogVectorOutput(systems[system_name].GetOutputPort(port_name),
+                                        builder, Ts)
+    for name, port_name in STATION_SIGNALS.items():
+        loggers[name] = LogVectorOutput(station.GetOutputPort(port_name), builder, Ts)
+    loggers["qdot_sent"] = LogVectorOutput(command, builder, Ts)
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+
+    diagram = builder.Build()
+    diagram.set_name("polishing")
+    X_W_base = plant.GetFrameByName(BASE_FRAME).CalcPoseInWorld(plant.CreateDefaultContext())
+    if meshcat is not None:
+        _draw_reference(meshcat, scenario, reference.center, start_pose, X_W_base)
+    return PolishingDiagram(diagram, station, loggers, timer, start_pose, X_W_base)
+
+
+def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):
+    """The reference path as a line in the recording (base-frame path, world coordinates)."""
+    from pydrake.geometry import Rgba
+    cfg = scenario.reference
+    if cfg.shape == "circle":
+        taus = np.linspace(cfg.lead_in, cfg.lead_in + cfg.period, 200)
+    else:
+        taus = np.zeros(2)
+    points = np.array([list(reference_xy(cfg, center, tau)) + [start_pose[2]] for tau in taus])
+    points_W = np.array([X_W_base @ p for p in points]).T
+    if cfg.shape == "point":
+        points_W[2, 1] -= 0.02  # a short vertical tick at the point
+    meshcat.SetLine("/drake/reference_path", points_W, 3.0, Rgba(0.1, 0.8, 0.1, 1.0))

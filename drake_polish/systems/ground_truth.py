@@ -1,0 +1,52 @@
+"""GroundTruth: what the simulator knows and the controller does not, for the metrics."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+GROUND_TRUTH_FIELDS = (
+    "tcp_in_plate_x", "tcp_in_plate_y", "tcp_in_plate_z",
+    "tool_axis_in_plate_x", "tool_axis_in_plate_y", "tool_axis_in_plate_z",
+    "tilt_deg", "contact", "contact_normal_force",
+    "plate_x", "plate_y", "plate_z", "plate_qw", "plate_qx", "plate_qy", "plate_qz",
+)
+
+
+class GroundTruth(LeafSystem):
+    """The tool relative to the plate, from the plant's true poses, and the true contact.
+
+    Output port `truth` (16): the TCP in the plate frame (m); the tool axis z_T in the plate
+    frame; the tilt (deg) = the angle between the tool axis and the plate's inward normal
+    (-z_P), 0 when the tool is perpendicular; contact (1 if the tool touches the plate);
+    the normal contact force (N); the plate's pose in the world (position, quaternion).
+    """
+
+    def __init__(self, plant, tcp_frame, plate_body):
+        super().__init__()
+        self._tool_index = tcp_frame.body().index()
+        self._X_ToolTcp = tcp_frame.GetFixedPoseInBodyFrame()
+        self._plate_index = plate_body.index()
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._contacts = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults()))
+        self.DeclareVectorOutputPort("truth", len(GROUND_TRUTH_FIELDS), self._calc)
+
+    def _calc(self, context, output):
+        poses = self._poses.Eval(context)
+        X_WP = poses[self._plate_index]
+        X_PT = X_WP.inverse() @ poses[self._tool_index] @ self._X_ToolTcp
+        z_T = X_PT.rotation().matrix()[:, 2]
+        tilt = np.degrees(np.arccos(np.clip(-z_T[2], -1.0, 1.0)))
+        normal_force = 0.0
+        results = self._contacts.Eval(context)
+        for i in range(results.num_hydroelastic_contacts()):
+            f_W = results.hydroelastic_contact_info(i).F_Ac_W().translational()
+            normal_force += abs(float(f_W @ X_WP.rotation().matrix()[:, 2]))
+        contact = 1.0 if normal_force > 1e-6 else 0.0
+        q = X_WP.rotation().ToQuaternion()
+        output.SetFromVector(np.concatenate([
+            X_PT.translation(), z_T, [tilt, contact, normal_force], X_WP.translation(),
+            [q.w(), q.x(), q.y(), q.z()]]))

@@ -1,0 +1,59 @@
+"""HomeConfigurationTask: Level 3, the pull toward the home configuration (eq. 31)."""
+
+import dataclasses
+from typing import List
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_polish.core.dh import SAWYER_Q0
+from drake_polish.core.levels import home_configuration_task
+from drake_polish.systems.timing import timed
+
+
+@dataclasses.dataclass
+class HomeConfigurationTaskConfig:
+    """Level 3 (Sections 4.3, 8.1).
+
+    Attributes:
+        k3v: K3,v (1/s); 3 in the paper.
+        k3p: K3,p (1/s²); 1 in the paper.
+        q0: the home configuration (rad); Section 8.1's.
+    """
+    k3v: float = 3.0
+    k3p: float = 1.0
+    q0: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
+
+    def validate(self):
+        for name in ("k3v", "k3p"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"home task gain {name} must be > 0, got {getattr(self, name)}")
+        return self
+
+
+class HomeConfigurationTask(LeafSystem):
+    """Level 3: A3 = I, b3 = -K3,v·q̇ + K3,p·(q0 - q).
+
+    Input port: arm_state (2·nv). Output ports: A (nv·nv), b (nv). Stateless.
+    """
+
+    def __init__(self, config=HomeConfigurationTaskConfig(), timer=None):
+        super().__init__()
+        self._config = config.validate()
+        self._q0 = np.asarray(config.q0, dtype=float)
+        n = self._q0.size
+        self._n = n
+        self._timer = timer
+        self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self.DeclareVectorOutputPort("A", n * n, self._calc_A, {self.nothing_ticket()})
+        self.DeclareVectorOutputPort("b", n, self._calc_b)
+
+    def _calc_A(self, context, output):
+        output.SetFromVector(np.eye(self._n).reshape(-1))
+
+    @timed
+    def _calc_b(self, context, output):
+        x = self._state_port.Eval(context)
+        _, b3 = home_configuration_task(x[:self._n], x[self._n:], self._q0,
+                                        self._config.k3v, self._config.k3p)
+        output.SetFromVector(b3)

@@ -1,0 +1,103 @@
+"""ReferencePath: the reference pose p_ref of Level 2 (a circle on the plate, or a point)."""
+
+import dataclasses
+from typing import List, Optional
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+REFERENCE_SHAPES = ("circle", "point")
+
+
+@dataclasses.dataclass
+class ReferencePathConfig:
+    """The reference of Level 2, in the arm's base frame.
+
+    Attributes:
+        shape: "circle" (Section 8.2: radius 80 mm, period 10 s) or "point" (the
+            reorientation experiment: one fixed 2D point).
+        center: x, y of the circle's centre or of the point (m); None = where the tool
+            is at the start.
+        radius: m.
+        period: s per revolution.
+        lead_in: s over which the path spirals out from the centre to the circle, so that
+            the reference starts where the tool is (smoothstep of the radius).
+        clockwise: the direction seen from above.
+    The path's clock starts when Level 1 engages; before that, p_ref is the start pose.
+    z, α, β, γ of p_ref stay at the start pose's values.
+    """
+    shape: str = "circle"
+    center: Optional[List[float]] = None
+    radius: float = 0.08
+    period: float = 10.0
+    lead_in: float = 2.0
+    clockwise: bool = False
+
+    def validate(self):
+        if self.shape not in REFERENCE_SHAPES:
+            raise ValueError(f"reference shape must be one of {', '.join(REFERENCE_SHAPES)}, "
+                             f"got {self.shape!r}")
+        if self.center is not None and len(self.center) != 2:
+            raise ValueError(f"reference center needs x and y, got {list(self.center)}")
+        if self.shape == "circle":
+            for name in ("radius", "period"):
+                if not getattr(self, name) > 0:
+                    raise ValueError(f"reference {name} must be > 0, got {getattr(self, name)}")
+        if not self.lead_in >= 0:
+            raise ValueError(f"reference lead_in must be >= 0, got {self.lead_in}")
+        return self
+
+
+def reference_xy(config: ReferencePathConfig, center, tau: float) -> np.ndarray:
+    """x, y of the path `tau` seconds after engagement (tau < 0: the centre)."""
+    center = np.asarray(center, dtype=float)
+    if config.shape == "point" or tau <= 0:
+        return center.copy()
+    if config.lead_in > 0 and tau < config.lead_in:
+        s = tau / config.lead_in
+        r = config.radius * s * s * (3 - 2 * s)
+    else:
+        r = config.radius
+    theta = 2 * np.pi * tau / config.period * (-1 if config.clockwise else 1)
+    return center + r * np.array([np.cos(theta), np.sin(theta)])
+
+
+class ReferencePath(LeafSystem):
+    """p_ref(t) = [x_ref, y_ref, z0, α0, β0, γ0] with the path clock started at engagement.
+
+    Input port: engaged (1). Output port: pose_ref (6). State: engagement time (NaN: not
+    yet), updated every period.
+    """
+
+    def __init__(self, config: ReferencePathConfig, start_pose, period: float = 0.02):
+        super().__init__()
+        self._config = config.validate()
+        self._start = np.asarray(start_pose, dtype=float)
+        self._center = (self._start[:2] if config.center is None
+                        else np.asarray(config.center, dtype=float))
+        self._engaged_port = self.DeclareVectorInputPort("engaged", 1)
+        self._state_index = self.DeclareDiscreteState(np.array([np.nan]))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareVectorOutputPort("pose_ref", 6, self._calc_pose_ref)
+
+    @property
+    def center(self):
+        return self._center
+
+    def _engaged_time(self, context):
+        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        if np.isnan(t_engaged) and self._engaged_port.Eval(context)[0] > 0:
+            return context.get_time()
+        return t_engaged
+
+    def _calc_pose_ref(self, context, output):
+        t_engaged = self._engaged_time(context)
+        tau = -1.0 if np.isnan(t_engaged) else context.get_time() - t_engaged
+        if np.isnan(t_engaged) and self._config.center is not None:
+            xy = self._start[:2]
+        else:
+            xy = reference_xy(self._config, self._center, tau)
+        output.SetFromVector(np.concatenate([xy, self._start[2:]]))
+
+    def _update(self, context, discrete_state):
+        discrete_state.set_value(self._state_index, [self._engaged_time(context)])

@@ -1,0 +1,147 @@
+"""SlidingModeForceTask: Level 1, the sliding-mode control of the three force constraints."""
+
+import dataclasses
+from typing import List
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_polish.core.constraints import constraint_sigma, modified_constraint
+from drake_polish.core.levels import LEVEL1_JN_ROWS, sliding_mode_force_task
+from drake_polish.systems.timing import timed
+
+
+@dataclasses.dataclass
+class SlidingModeForceTaskConfig:
+    """Level 1 (Sections 4.1, 8.1) and the approach that precedes it.
+
+    Attributes:
+        period: the control period Ts (s); 0.02 in the paper.
+        kc: K_c,z, K_c,α, K_c,β (s); 0.15 each in the paper.
+        fz_ref: Fz,ref (N) in the sensor's convention; -15 N = a 15 N press.
+        constraint_gradient_sign: ∂σ/∂(motion along the tool's own axes) divided by the
+            stiffness: -1 for drake_polish's ForceTorqueSensor (pressing makes Fz more
+            negative), +1 for eq. (27) as printed. See core.levels.sliding_mode_force_task.
+        approach_speed: speed (m/s) at which the tool is lowered along its axis before
+            contact; 0 starts engaged (no approach phase).
+        approach_gain: gain (1/s) of the approach's velocity servo along the tool axis and of
+            its angular-velocity damping about the tool's x and y axes.
+        engage_fraction: Level 1 engages, and stays engaged, once |Fz| ≥ engage_fraction ·
+            |Fz,ref| (-).
+    """
+    period: float = 0.02
+    kc: List[float] = dataclasses.field(default_factory=lambda: [0.15, 0.15, 0.15])
+    fz_ref: float = -15.0
+    constraint_gradient_sign: float = -1.0
+    approach_speed: float = 0.005
+    approach_gain: float = 5.0
+    engage_fraction: float = 1.0
+
+    def validate(self):
+        if not self.period > 0:
+            raise ValueError(f"the control period must be positive, got {self.period}")
+        if len(self.kc) != 3 or any(not k > 0 for k in self.kc):
+            raise ValueError(f"kc needs three positive values (s), got {list(self.kc)}")
+        if self.constraint_gradient_sign not in (-1.0, 1.0):
+            raise ValueError("constraint_gradient_sign must be +1 or -1, got "
+                             f"{self.constraint_gradient_sign}")
+        if not self.approach_speed >= 0:
+            raise ValueError(f"approach_speed must be >= 0, got {self.approach_speed}")
+        if not self.approach_gain > 0:
+            raise ValueError(f"approach_gain must be > 0, got {self.approach_gain}")
+        if not 0 < self.engage_fraction <= 2:
+            raise ValueError(f"engage_fraction must lie in (0, 2], got {self.engage_fraction}")
+        return self
+
+
+class SlidingModeForceTask(LeafSystem):
+    """Level 1: A1 = Kc·Jn[z, ωx, ωy], b1 = -s·W̄·sign(φ)·u⁺ (eqs. 22-28).
+
+    φ = σ + Kc·(σ - σ_prev)/Ts with σ = [Fz - Fz,ref, Fα, Fβ] (eqs. 22-25). At the first tick
+    σ_prev = σ. Before engagement the same rows carry the approach instead: the tool
+    descends along its axis at approach_speed and holds its orientation,
+    b1 = Kc·[k·(v_app - v_z), -k·ω_x, -k·ω_y] with (v, ω) = Jn·q̇ in the tool frame.
+
+    Input ports: wrench (6, filtered, sensor convention), Jn (6·nv), arm_state (2·nv),
+        switching_gain (3: W̄_i·u⁺).
+    Output ports: A (3·nv), b (3), phi (3), sigma (3), engaged (1). All are computed from
+        the inputs and the state of the previous tick (no added delay).
+    State (updated every Ts): [σ_prev (3), have_prev, engaged].
+    """
+
+    def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, timer=None):
+        super().__init__()
+        self._config = config.validate()
+        self._n = num_joints
+        self._kc = np.asarray(config.kc, dtype=float)
+        self._timer = timer
+        self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
+        self._Jn_port = self.DeclareVectorInputPort("Jn", 6 * num_joints)
+        self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
+        self._gain_port = self.DeclareVectorInputPort("switching_gain", 3)
+        engaged0 = 1.0 if config.approach_speed == 0 else 0.0
+        self._state_index = self.DeclareDiscreteState(np.array([0, 0, 0, 0.0, engaged0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
+        tickets_phi = {self.input_port_ticket(self._wrench_port.get_index()), self.xd_ticket()}
+        self.DeclareVectorOutputPort("A", 3 * num_joints, self._calc_A,
+                                     {self.input_port_ticket(self._Jn_port.get_index())})
+        self.DeclareVectorOutputPort("b", 3, self._calc_b, {self.all_input_ports_ticket(),
+                                                            self.xd_ticket()})
+        self.DeclareVectorOutputPort("phi", 3, self._calc_phi, tickets_phi)
+        self.DeclareVectorOutputPort("sigma", 3, self._calc_sigma, tickets_phi)
+        self.DeclareVectorOutputPort("engaged", 1, self._calc_engaged, tickets_phi)
+
+    @property
+    def config(self):
+        return self._config
+
+    def _sigma_phi_engaged(self, context):
+        cfg = self._config
+        F = self._wrench_port.Eval(context)
+        x = context.get_discrete_state(self._state_index).get_value()
+        sigma = constraint_sigma(F, cfg.fz_ref)
+        sigma_prev = x[:3] if x[3] > 0 else sigma
+        phi = modified_constraint(sigma, sigma_prev, self._kc, cfg.period)
+        engaged = x[4] > 0 or abs(F[2]) >= cfg.engage_fraction * abs(cfg.fz_ref)
+        return sigma, phi, engaged
+
+    def _Jn(self, context):
+        return self._Jn_port.Eval(context).reshape(6, self._n)
+
+    @timed
+    def _calc_A(self, context, output):
+        Jn = self._Jn(context)
+        output.SetFromVector((self._kc[:, None] * Jn[list(LEVEL1_JN_ROWS), :]).reshape(-1))
+
+    @timed
+    def _calc_b(self, context, output):
+        sigma, phi, engaged = self._sigma_phi_engaged(context)
+        Jn = self._Jn(context)
+        if engaged:
+            _, b1 = sliding_mode_force_task(Jn, self._kc, phi, self._gain_port.Eval(context),
+                                            self._config.constraint_gradient_sign)
+        else:
+            qdot = self._state_port.Eval(context)[self._n:]
+            twist = Jn @ qdot
+            k = self._config.approach_gain
+            b1 = self._kc * np.array([k * (self._config.approach_speed - twist[2]),
+                                      -k * twist[3], -k * twist[4]])
+        output.SetFromVector(b1)
+
+    @timed
+    def _calc_phi(self, context, output):
+        output.SetFromVector(self._sigma_phi_engaged(context)[1])
+
+    @timed
+    def _calc_sigma(self, context, output):
+        output.SetFromVector(self._sigma_phi_engaged(context)[0])
+
+    @timed
+    def _calc_engaged(self, context, output):
+        output.SetFromVector([1.0 if self._sigma_phi_engaged(context)[2] else 0.0])
+
+    @timed
+    def _update(self, context, discrete_state):
+        sigma, _, engaged = self._sigma_phi_engaged(context)
+        discrete_state.set_value(self._state_index,
+                                 np.concatenate([sigma, [1.0, 1.0 if engaged else 0.0]]))

@@ -1,0 +1,114 @@
+"""TrackingTask: Level 2, tracking of the reference pose (eqs. 29-30)."""
+
+import dataclasses
+from typing import List
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_polish.core.angles import wrap_angle
+from drake_polish.core.levels import POSE_AXES, axes_to_rows, tracking_task
+from drake_polish.systems.timing import timed
+
+
+@dataclasses.dataclass
+class TrackingTaskConfig:
+    """Level 2 (Sections 4.2, 8.1).
+
+    Attributes:
+        period: Ts (s).
+        k_tv: K_T,v (1/s); 5 in the paper.
+        k_tp: K_T,p (1/s²); 3 in the paper.
+        tracked_axes: the components of p = [x y z alpha beta gamma] the task tracks. All six
+            is eq. (29) as written (A2 = J); then Level 2 takes every degree of freedom Level
+            1 leaves (rank 7 - 3 = 4) and Level 3 has none. The polishing scenarios track
+            x, y and gamma, which leaves the seventh joint's self-motion to Level 3.
+    """
+    period: float = 0.02
+    k_tv: float = 5.0
+    k_tp: float = 3.0
+    tracked_axes: List[str] = dataclasses.field(default_factory=lambda: list(POSE_AXES))
+
+    def validate(self):
+        if not self.period > 0:
+            raise ValueError(f"the control period must be positive, got {self.period}")
+        for name in ("k_tv", "k_tp"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"tracking gain {name} must be > 0, got {getattr(self, name)}")
+        axes_to_rows(self.tracked_axes)
+        return self
+
+
+class TrackingTask(LeafSystem):
+    """Level 2: A2 = S·J, b2 = S·(p̈ref + K_T,v·ė + K_T,p·e - J̇·q̇), e = p_ref - p.
+
+    S selects the tracked axes. ṗref, p̈ref and J̇ are backward differences over one period
+    (pseudo-code lines 4-6; zero at the first tick). Follows eq. (30), not line 9's signs.
+
+    Input ports: pose (6), J (6·nv), arm_state (2·nv), pose_ref (6).
+    Output ports: A (rows·nv), b (rows), error (6: e = p_ref - p, angles wrapped).
+    State: [p_ref_prev (6), ṗ_ref_prev (6), J_prev (6·nv), have_prev].
+    """
+
+    def __init__(self, config=TrackingTaskConfig(), num_joints=7, timer=None):
+        super().__init__()
+        self._config = config.validate()
+        self._n = num_joints
+        self._rows = axes_to_rows(config.tracked_axes)
+        self._timer = timer
+        self._pose_port = self.DeclareVectorInputPort("pose", 6)
+        self._J_port = self.DeclareVectorInputPort("J", 6 * num_joints)
+        self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
+        self._ref_port = self.DeclareVectorInputPort("pose_ref", 6)
+        self._state_index = self.DeclareDiscreteState(np.zeros(12 + 6 * num_joints + 1))
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
+        m = len(self._rows)
+        self.DeclareVectorOutputPort("A", m * num_joints, self._calc_A,
+                                     {self.input_port_ticket(self._J_port.get_index())})
+        self.DeclareVectorOutputPort("b", m, self._calc_b)
+        self.DeclareVectorOutputPort("error", 6, self._calc_error)
+
+    @property
+    def num_rows(self):
+        return len(self._rows)
+
+    def _derivatives(self, context):
+        """(p_ref, ṗ_ref, p̈_ref, J, J̇) at this tick."""
+        Ts = self._config.period
+        x = context.get_discrete_state(self._state_index).get_value()
+        p_ref = self._ref_port.Eval(context)
+        J = self._J_port.Eval(context).reshape(6, self._n)
+        if x[-1] > 0:
+            d = p_ref - x[:6]
+            d[3:] = wrap_angle(d[3:])
+            pdot_ref = d / Ts
+            pddot_ref = (pdot_ref - x[6:12]) / Ts
+            Jdot = (J - x[12:-1].reshape(6, self._n)) / Ts
+        else:
+            pdot_ref, pddot_ref, Jdot = np.zeros(6), np.zeros(6), np.zeros_like(J)
+        return p_ref, pdot_ref, pddot_ref, J, Jdot
+
+    @timed
+    def _calc_A(self, context, output):
+        J = self._J_port.Eval(context).reshape(6, self._n)
+        output.SetFromVector(J[self._rows, :].reshape(-1))
+
+    @timed
+    def _calc_b(self, context, output):
+        p_ref, pdot_ref, pddot_ref, J, Jdot = self._derivatives(context)
+        qdot = self._state_port.Eval(context)[self._n:]
+        _, b2 = tracking_task(J, Jdot, qdot, self._pose_port.Eval(context), p_ref, pdot_ref,
+                              pddot_ref, self._config.k_tv, self._config.k_tp, self._rows)
+        output.SetFromVector(b2)
+
+    @timed
+    def _calc_error(self, context, output):
+        e = self._ref_port.Eval(context) - self._pose_port.Eval(context)
+        e[3:] = wrap_angle(e[3:])
+        output.SetFromVector(e)
+
+    @timed
+    def _update(self, context, discrete_state):
+        p_ref, pdot_ref, _, J, _ = self._derivatives(context)
+        discrete_state.set_value(self._state_index,
+                                 np.concatenate([p_ref, pdot_ref, J.reshape(-1), [1.0]]))

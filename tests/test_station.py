@@ -1,0 +1,197 @@
+"""The station: wrist sensor, joint servo, plate support and contact, on short runs."""
+
+import numpy as np
+import pytest
+from pydrake.common import RandomGenerator
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
+
+from drake_polish.station import (MakeArmPlant, MakePolishingStation, StationConfig, TCP_FRAME,
+                                  tool_stiffness_report)
+from drake_polish.systems.plate_support import SupportKeyframe
+
+
+def _downward_joint_velocity(q, speed):
+    """Joint velocities that move the TCP straight down at `speed` (m/s) at q."""
+    plant = MakeArmPlant()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    tcp = plant.GetFrameByName(TCP_FRAME)
+    J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, tcp,
+                                                np.zeros(3), plant.world_frame(),
+                                                plant.world_frame())
+    return np.linalg.pinv(J) @ np.array([0.0, 0.0, -speed])
+
+
+def _press(config, depth_time=2.8, hold=1.0, speed=0.005):
+    """Lower the tool from q0 at `speed` for depth_time s, then hold still for `hold` s."""
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    station.SetRandomContext(context, RandomGenerator(0))
+    port = station.GetInputPort("qdot_command")
+    port.FixValue(context, _downward_joint_velocity(config.q_initial, speed))
+    simulator = Simulator(station, context)
+    simulator.AdvanceTo(depth_time)
+    port.FixValue(context, np.zeros(7))
+    simulator.AdvanceTo(depth_time + hold)
+    return station, context
+
+
+@pytest.fixture(scope="module")
+def pressed():
+    return _press(StationConfig())
+
+
+def _contact_force_on_tool_in_tool_frame(station, context):
+    plant = station.GetSubsystemByName("plant")
+    plant_context = plant.GetMyContextFromRoot(context)
+    results = station.GetOutputPort("contact_results").Eval(context)
+    assert results.num_hydroelastic_contacts() == 1
+    info = results.hydroelastic_contact_info(0)
+    tool = plant.GetBodyByName("tool")
+    geometry_M = info.contact_surface().id_M()
+    inspector = station.GetSubsystemByName("scene_graph").model_inspector()
+    on_tool_is_M = plant.GetBodyFromFrameId(inspector.GetFrameId(geometry_M)).index() == tool.index()
+    # F_Ac_W acts on body A (the one of geometry M) at the surface centroid.
+    f_W = info.F_Ac_W().translational() * (1 if on_tool_is_M else -1)
+    R_WT = plant.CalcRelativeTransform(plant_context, plant.world_frame(),
+                                       plant.GetFrameByName(TCP_FRAME)).rotation()
+    return R_WT.inverse() @ f_W
+
+
+def test_tool_reaches_the_plate_near_home(pressed):
+    """Lowering the tool about 14 mm from q0 presses it on the plate (the cell is laid out so)."""
+    station, context = pressed
+    F = station.GetOutputPort("wrench_true").Eval(context)
+    assert F[2] < -5.0
+
+
+def test_sensor_reads_the_contact_force_within_one_percent(pressed):
+    """In a static press the sensor's force equals the contact force on the tool within 1%."""
+    station, context = pressed
+    F = station.GetOutputPort("wrench_true").Eval(context)
+    f_contact_T = _contact_force_on_tool_in_tool_frame(station, context)
+    assert abs(F[2]) > 5.0
+    np.testing.assert_allclose(F[:3], f_contact_T, rtol=0.01, atol=0.01 * abs(F[2]))
+
+
+def test_sensor_sign_convention(pressed):
+    """Pressing reads Fz < 0 in the tool frame (z out of the face): the paper's Fz,ref < 0."""
+    station, context = pressed
+    assert station.GetOutputPort("wrench_true").Eval(context)[2] < 0
+
+
+def test_sensor_compensates_the_tool_weight():
+    """Off contact, at rest, the reading is zero although the tool weighs 0.49 N."""
+    config = StationConfig()
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    station.GetInputPort("qdot_command").FixValue(context, np.zeros(7))
+    Simulator(station, context).AdvanceTo(0.5)
+    np.testing.assert_allclose(station.GetOutputPort("wrench_true").Eval(context), 0,
+                               atol=1e-3)
+    config.sensor.compensate_tool_weight = False
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    station.GetInputPort("qdot_command").FixValue(context, np.zeros(7))
+    Simulator(station, context).AdvanceTo(0.5)
+    F = station.GetOutputPort("wrench_true").Eval(context)
+    assert np.linalg.norm(F[:3]) == pytest.approx(0.0499 * 9.81, rel=0.02)
+
+
+def test_sensor_noise_is_seeded():
+    """The same seed gives the same noisy reading; another seed another one."""
+    def reading(seed):
+        station = MakePolishingStation(StationConfig())
+        context = station.CreateDefaultContext()
+        station.SetRandomContext(context, RandomGenerator(seed))
+        station.GetInputPort("qdot_command").FixValue(context, np.zeros(7))
+        Simulator(station, context).AdvanceTo(0.1)
+        return station.GetOutputPort("wrench").Eval(context)
+    a, b, c = reading(3), reading(3), reading(4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)
+    assert 0 < np.std(a[:3]) < 0.2
+
+
+def test_gravity_compensation_holds_the_arm():
+    """With zero commanded velocity the arm stays at q0 (within 1 mrad over 1 s)."""
+    config = StationConfig()
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    station.GetInputPort("qdot_command").FixValue(context, np.zeros(7))
+    Simulator(station, context).AdvanceTo(1.0)
+    q = station.GetOutputPort("arm_state").Eval(context)[:7]
+    np.testing.assert_allclose(q, config.q_initial, atol=1e-3)
+
+
+def test_joint_servo_bandwidth_is_near_30_hz():
+    """A step in commanded joint velocity is followed with a time constant of a ~30 Hz lag."""
+    config = StationConfig()
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    port = station.GetInputPort("qdot_command")
+    port.FixValue(context, np.zeros(7))
+    simulator = Simulator(station, context)
+    simulator.AdvanceTo(0.2)
+    step = np.zeros(7)
+    step[3] = 0.1
+    port.FixValue(context, step)
+    t0 = context.get_time()
+    times, velocity = [], []
+    while context.get_time() < t0 + 0.1:
+        simulator.AdvanceTo(context.get_time() + 0.002)
+        times.append(context.get_time() - t0)
+        velocity.append(station.GetOutputPort("arm_state").Eval(context)[7 + 3])
+    velocity = np.array(velocity) / 0.1
+    tau = np.interp(1 - np.exp(-1), velocity, times)
+    bandwidth_hz = 1 / (2 * np.pi * tau)
+    assert 20.0 < bandwidth_hz < 40.0, bandwidth_hz
+    assert velocity[-1] == pytest.approx(1.0, abs=0.05)
+
+
+def test_servo_clips_commanded_velocity_to_the_limits():
+    """A command beyond a joint's velocity limit is clipped to the limit."""
+    station = MakePolishingStation(StationConfig())
+    context = station.CreateDefaultContext()
+    command = np.zeros(7)
+    command[6] = 50.0
+    station.GetInputPort("qdot_command").FixValue(context, command)
+    Simulator(station, context).AdvanceTo(0.3)
+    servo = station.GetSubsystemByName("velocity_limits")
+    limited = servo.get_output_port().Eval(servo.GetMyContextFromRoot(context))
+    assert limited[6] == pytest.approx(4.545)
+
+
+def test_effective_stiffness_at_the_tool_is_of_the_real_robots_order():
+    """The chain servo + contact + support in series is of order 1e3-1e4 N/m (documented)."""
+    report = tool_stiffness_report()
+    assert 1e3 < report["series_N_per_m"] < 1e4
+    assert report["support_N_per_m"] == 5e3
+
+
+def test_static_press_stiffness_matches_the_support(pressed):
+    """The plate sinks by F / k_table on its support: the compliance lives where documented."""
+    station, context = pressed
+    F = station.GetOutputPort("wrench_true").Eval(context)
+    support = station.GetOutputPort("support_state").Eval(context)
+    k, u = support[6], support[8]
+    assert k == pytest.approx(5e3)
+    assert u == pytest.approx(-F[2] / k, rel=0.05)
+
+
+def test_lifted_corner_tilts_the_plate_under_the_tool():
+    """Lifting a corner 0.1 m while the tool presses tilts the plate under it toward the
+    unloaded sheet's slope atan(0.1 / 0.5) = 11.3 deg: the change reaches the tool through
+    the plate's support."""
+    config = StationConfig()
+    config.plate_support.keyframes = [SupportKeyframe(time=3.8, lift=0.0),
+                                      SupportKeyframe(time=4.8, lift=0.1)]
+    station, context = _press(config, depth_time=2.8, hold=2.5)
+    support = station.GetOutputPort("support_state").Eval(context)
+    assert support[7] == pytest.approx(0.1)
+    plant = station.GetSubsystemByName("plant")
+    R_WP = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(context),
+                                     plant.GetBodyByName("plate")).rotation().matrix()
+    tilt_deg = np.degrees(np.arccos(R_WP[2, 2]))
+    assert 5.0 < tilt_deg < 12.0
