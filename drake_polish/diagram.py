@@ -15,7 +15,7 @@ from typing import Dict, Optional
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput
+from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput, ZeroOrderHold
 
 from drake_polish.scenario import PolishingScenario
 from drake_polish.station import (BASE_FRAME, PLATE_MODEL, TCP_FRAME, MakeArmPlant,
@@ -24,7 +24,7 @@ from drake_polish.systems.force_filter import ForceSensorFilter
 from drake_polish.systems.ground_truth import GroundTruth
 from drake_polish.systems.home_task import HomeConfigurationTask
 from drake_polish.systems.kinematics import ToolKinematics
-from drake_polish.systems.reference import ReferencePath, reference_xy
+from drake_polish.systems.reference import ReferencePath, path_xy
 from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
 from drake_polish.systems.switching_gain_adapter import SwitchingGainAdapter
 from drake_polish.systems.task_priority_solver import TaskPrioritySolver
@@ -123,9 +123,9 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
 
     command = integrator.get_output_port()
-    if ctrl.communication_delay_samples > 0:
-        delay = builder.AddNamedSystem("communication_delay", DiscreteTimeDelay(
-            Ts, int(ctrl.communication_delay_samples), 7))
+    delay = _communication_delay(int(ctrl.communication_delay_samples), Ts)
+    if delay is not None:
+        builder.AddSystem(delay)
         builder.Connect(command, delay.get_input_port())
         command = delay.get_output_port()
     builder.Connect(command, station.GetInputPort("qdot_command"))
@@ -156,6 +156,23 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     return PolishingDiagram(diagram, station, loggers, timer, start_pose, X_W_base)
 
 
+def _communication_delay(samples: int, period: float):
+    """A system that delays the command by `samples` control periods (None for 0).
+
+    A sampler updating at the same ticks as the integrator reads its output before the
+    integrator's own update, which is itself one period: a ZeroOrderHold delays by exactly
+    one period, and DiscreteTimeDelay(d) by d + 1.
+    """
+    if samples <= 0:
+        return None
+    if samples == 1:
+        system = ZeroOrderHold(period, 7)
+    else:
+        system = DiscreteTimeDelay(period, samples - 1, 7)
+    system.set_name("communication_delay")
+    return system
+
+
 def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):
     """The reference path as a line in the recording (base-frame path, world coordinates)."""
     from pydrake.geometry import Rgba
@@ -164,7 +181,7 @@ def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):
         taus = np.linspace(cfg.lead_in, cfg.lead_in + cfg.period, 200)
     else:
         taus = np.zeros(2)
-    points = np.array([list(reference_xy(cfg, center, tau)) + [start_pose[2]] for tau in taus])
+    points = np.array([list(path_xy(cfg, center, tau)) + [start_pose[2]] for tau in taus])
     points_W = np.array([X_W_base @ p for p in points]).T
     if cfg.shape == "point":
         points_W[2, 1] -= 0.02  # a short vertical tick at the point

@@ -8,7 +8,7 @@ ROWS = [
     ("contact_losses", "contact losses", "{:d}"),
     ("sliding_fraction", "sliding fraction (φz crossed in 2 samples)", "{:.3f}"),
     ("force_rms_error_N", "force RMS error (N)", "{:.2f}"),
-    ("force_max_abs_error_N", "force max |error| (N)", "{:.2f}"),
+    ("force_max_abs_error_N", "force max abs error (N)", "{:.2f}"),
     ("tilt_rms_deg", "tilt RMS (deg)", "{:.2f}"),
     ("tilt_max_deg", "tilt max (deg)", "{:.2f}"),
     ("xy_rms_mm", "XY RMS error (mm)", "{:.2f}"),

@@ -21,6 +21,16 @@ The effective normal stiffness at the tool resting on the plate is about 4e3 N/m
 order of the real Sawyer's series-elastic chain, 1e3-1e4 N/m); `tool_stiffness_report`
 computes it.
 
+Contact: hydroelastic, the plate a compliant box and the tool a rigid box; discrete step
+2 ms with the "lagged" approximation (SAP-based). Measured in a static 14 N press on this
+cell: lagged, similar and sap cost the same (about 270 µs per step, within the machine's
+noise) and read the same normal force, but sap leaves a 0.38 N tangential residual where
+lagged and similar leave 0.23 N (the tool is 5 mrad off perpendicular, so about 0.07 N
+is geometric); lagged is Drake's default. Rejected: the plate as a compliant half-space
+(16 contact polygons instead of 40-55, 2.5x cheaper) crashes Drake's broad phase in
+GeometryState::FinalizePoseUpdate once the half-space's body moves (segfaults seen 6-55 s
+into runs).
+
 Imperfections the controller must tolerate, with their magnitudes:
     * joint friction: viscous damping 5.0 N·m·s/rad on every joint (the published value);
     * servo lag: the commanded velocity passes a first-order lag at `servo_lag_hz` (70 Hz)
@@ -32,19 +42,15 @@ Imperfections the controller must tolerate, with their magnitudes:
 """
 
 import dataclasses
-import logging
 from typing import List
 
 import numpy as np
 from pydrake.common import RandomDistribution
-from pydrake.geometry import (AddCompliantHydroelasticPropertiesForHalfSpace, AddContactMaterial,
-                             CollisionFilterDeclaration, GeometrySet, HalfSpace,
-                             MeshcatVisualizer, MeshcatVisualizerParams, ProximityProperties,
-                             Role)
+from pydrake.geometry import (CollisionFilterDeclaration, GeometrySet, MeshcatVisualizer,
+                             MeshcatVisualizerParams, Role)
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import LoadModelDirectives, Parser, ProcessModelDirectives
-from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, MultibodyPlant,
-                                    MultibodyPlantConfig)
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
@@ -65,15 +71,6 @@ PLATE_THICKNESS = 0.003
 _KEEP_ALIVE = {}
 
 
-class _DropDeformableHalfSpaceWarning(logging.Filter):
-    """SceneGraph warns, at every context it creates, that half-spaces take no part in
-    *deformable* contact; this station has no deformable bodies, so the line is noise."""
-
-    def filter(self, record):
-        return "half spaces are not currently supported for deformable" not in record.getMessage()
-
-
-logging.getLogger("drake").addFilter(_DropDeformableHalfSpaceWarning())
 
 
 @dataclasses.dataclass
@@ -94,26 +91,6 @@ class JointServoConfig:
 
 
 @dataclasses.dataclass
-class PlateContactConfig:
-    """The plate's contact surface: a compliant hydroelastic half-space at its top face.
-
-    Attributes:
-        hydroelastic_modulus: Pa; with the slab it sets the contact stiffness of the tool
-            face, E·A/slab = 8.1e4 · 0.043² / 0.003 = 5.0e4 N/m.
-        slab_thickness: depth over which the pressure grows linearly (m).
-        mu_static, mu_dynamic: Coulomb friction with the tool (-).
-        hunt_crossley_dissipation: s/m (used by the lagged and similar approximations).
-        relaxation_time: s (used by the sap approximation).
-    """
-    hydroelastic_modulus: float = 8.1e4
-    slab_thickness: float = 0.003
-    mu_static: float = 0.3
-    mu_dynamic: float = 0.25
-    hunt_crossley_dissipation: float = 20.0
-    relaxation_time: float = 0.002
-
-
-@dataclasses.dataclass
 class StationConfig:
     """The station: plant, initial configuration, servo, sensor, plate support.
 
@@ -122,7 +99,6 @@ class StationConfig:
         q_initial: the arm's initial joint angles (rad); default the paper's q0.
         servo: the joint servo.
         sensor: the wrist F/T sensor.
-        plate_contact: the plate's contact surface.
         plate_support: what holds the plate.
     """
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
@@ -131,7 +107,6 @@ class StationConfig:
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
     servo: JointServoConfig = dataclasses.field(default_factory=JointServoConfig)
     sensor: ForceTorqueSensorConfig = dataclasses.field(default_factory=ForceTorqueSensorConfig)
-    plate_contact: PlateContactConfig = dataclasses.field(default_factory=PlateContactConfig)
     plate_support: PlateSupportConfig = dataclasses.field(default_factory=PlateSupportConfig)
 
 
@@ -188,7 +163,6 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     load_cell(plant)
-    AddPlateContactSurface(plant, config.plate_contact)
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     q_initial = np.asarray(config.q_initial, dtype=float)
     if q_initial.shape != (7,):
@@ -285,30 +259,6 @@ def plate_rest_pose(plant: MultibodyPlant) -> RigidTransform:
     return X_W_seat @ RigidTransform([0, 0, PLATE_THICKNESS])
 
 
-def AddPlateContactSurface(plant: MultibodyPlant, config: PlateContactConfig = PlateContactConfig()):
-    """Registers the plate's compliant half-space at its top surface (body frame z = 0).
-
-    A half-space rather than the 400x400x3 box: Drake's tetrahedral mesh of a compliant box
-    cuts the tool face into 40-55 contact polygons (about 250 µs of solver time per 2 ms
-    step), the half-space into 16 (about 100 µs), with the same pressure law, linear in
-    depth. Its extent is infinite: only the tool may touch it (see _filter_collisions) and
-    the tool stays on the plate.
-    """
-    for name in ("hydroelastic_modulus", "slab_thickness"):
-        if not getattr(config, name) > 0:
-            raise ValueError(f"plate_contact.{name} must be > 0, got {getattr(config, name)}")
-    properties = ProximityProperties()
-    AddCompliantHydroelasticPropertiesForHalfSpace(
-        config.slab_thickness, config.hydroelastic_modulus, properties)
-    AddContactMaterial(dissipation=config.hunt_crossley_dissipation,
-                       friction=CoulombFriction(config.mu_static, config.mu_dynamic),
-                       properties=properties)
-    properties.AddProperty("material", "relaxation_time", config.relaxation_time)
-    plate = plant.GetBodyByName(PLATE_MODEL)
-    return plant.RegisterCollisionGeometry(plate, RigidTransform(), HalfSpace(), "surface",
-                                           properties)
-
-
 def _sensor_weld(plant: MultibodyPlant):
     tool_body = plant.GetBodyByName("tool", plant.GetModelInstanceByName(TOOL_MODEL))
     for joint_index in plant.GetJointIndices(tool_body.model_instance()):
@@ -337,9 +287,6 @@ def _filter_collisions(plant: MultibodyPlant, scene_graph):
         geometries([ARM_MODEL, "ft_sensor", TOOL_MODEL])))
     manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
         geometries([PLATE_MODEL, "ft_sensor", TOOL_MODEL]), geometries(["workcell"])))
-    # The plate's collision geometry is a half-space: only the tool may touch it.
-    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
-        geometries([PLATE_MODEL]), geometries([ARM_MODEL, "ft_sensor"])))
 
 
 def tool_stiffness_report(config: StationConfig = StationConfig()):
@@ -355,13 +302,13 @@ def tool_stiffness_report(config: StationConfig = StationConfig()):
         context, JacobianWrtVariable.kV, tcp, np.zeros(3), arm_plant.world_frame(), tcp)
     Jz = J[5, :]
     k_servo = 1.0 / float(Jz @ (Jz / kp))
-    contact = contact_stiffness(config.plate_contact)
+    contact = contact_stiffness()
     k_support = config.plate_support.table_stiffness
     k_total = 1.0 / (1 / k_servo + 1 / contact + 1 / k_support)
     return {"servo_N_per_m": k_servo, "contact_N_per_m": contact,
             "support_N_per_m": k_support, "series_N_per_m": k_total}
 
 
-def contact_stiffness(config: PlateContactConfig = PlateContactConfig(), face_side=0.043):
-    """Hydroelastic normal stiffness of the tool face on the plate: E·A / slab (N/m)."""
-    return config.hydroelastic_modulus * face_side ** 2 / config.slab_thickness
+def contact_stiffness(modulus=4.06e4, face_side=0.043, half_thickness=PLATE_THICKNESS / 2):
+    """Hydroelastic normal stiffness of the tool face on the plate: E·A / (t/2) (N/m)."""
+    return modulus * face_side ** 2 / half_thickness

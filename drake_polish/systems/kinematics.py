@@ -56,14 +56,14 @@ class ToolKinematics(LeafSystem):
         self.DeclareVectorOutputPort("Jn", 6 * nv, self._calc_Jn)
 
     def evaluate(self, q):
-        """(p, J, Jn) at joint angles q (cached on q)."""
+        """(p, J, Jn) at joint angles q (cached on q; copies, safe to modify)."""
         q = np.asarray(q, dtype=float)
         if self._cache_q is None or not np.array_equal(q, self._cache_q):
             self._plant.SetPositions(self._plant_context, q)
             self._cache = paper_pose_and_jacobians(
                 self._plant, self._plant_context, self._frame_E, self._frame_B)
             self._cache_q = q.copy()
-        return self._cache
+        return tuple(a.copy() for a in self._cache)
 
     def _q(self, context):
         return self._state_port.Eval(context)[:self._nq]

@@ -20,8 +20,9 @@ class ReferencePathConfig:
             is at the start.
         radius: m.
         period: s per revolution.
-        lead_in: s over which the path spirals out from the centre to the circle, so that
-            the reference starts where the tool is (smoothstep of the radius).
+        lead_in: s over which the reference blends (smoothstep) from the tool's start point
+            onto the path, so that it starts where the tool is: with the default centre this
+            is a spiral out to the circle.
         clockwise: the direction seen from above.
     The path's clock starts when Level 1 engages; before that, p_ref is the start pose.
     z, α, β, γ of p_ref stay at the start pose's values.
@@ -48,18 +49,31 @@ class ReferencePathConfig:
         return self
 
 
-def reference_xy(config: ReferencePathConfig, center, tau: float) -> np.ndarray:
-    """x, y of the path `tau` seconds after engagement (tau < 0: the centre)."""
+def path_xy(config: ReferencePathConfig, center, tau: float) -> np.ndarray:
+    """x, y of the path itself `tau` seconds after engagement (no lead-in)."""
     center = np.asarray(center, dtype=float)
-    if config.shape == "point" or tau <= 0:
+    if config.shape == "point":
         return center.copy()
+    theta = 2 * np.pi * max(tau, 0.0) / config.period * (-1 if config.clockwise else 1)
+    return center + config.radius * np.array([np.cos(theta), np.sin(theta)])
+
+
+def reference_xy(config: ReferencePathConfig, center, tau: float, start=None) -> np.ndarray:
+    """x, y of the reference `tau` seconds after engagement (tau < 0: the start point).
+
+    Over the lead-in it blends from `start` (default: the centre) onto the path with a
+    smoothstep weight; afterwards it is the path.
+    """
+    center = np.asarray(center, dtype=float)
+    start = center if start is None else np.asarray(start, dtype=float)
+    if tau <= 0:
+        return start.copy()
+    target = path_xy(config, center, tau)
     if config.lead_in > 0 and tau < config.lead_in:
         s = tau / config.lead_in
-        r = config.radius * s * s * (3 - 2 * s)
-    else:
-        r = config.radius
-    theta = 2 * np.pi * tau / config.period * (-1 if config.clockwise else 1)
-    return center + r * np.array([np.cos(theta), np.sin(theta)])
+        w = s * s * (3 - 2 * s)
+        return start + w * (target - start)
+    return target
 
 
 class ReferencePath(LeafSystem):
@@ -93,10 +107,7 @@ class ReferencePath(LeafSystem):
     def _calc_pose_ref(self, context, output):
         t_engaged = self._engaged_time(context)
         tau = -1.0 if np.isnan(t_engaged) else context.get_time() - t_engaged
-        if np.isnan(t_engaged) and self._config.center is not None:
-            xy = self._start[:2]
-        else:
-            xy = reference_xy(self._config, self._center, tau)
+        xy = reference_xy(self._config, self._center, tau, self._start[:2])
         output.SetFromVector(np.concatenate([xy, self._start[2:]]))
 
     def _update(self, context, discrete_state):

@@ -26,8 +26,8 @@ class SlidingModeForceTaskConfig:
             contact; 0 starts engaged (no approach phase).
         approach_gain: gain (1/s) of the approach's velocity servo along the tool axis and of
             its angular-velocity damping about the tool's x and y axes.
-        engage_fraction: Level 1 engages, and stays engaged, once |Fz| ≥ engage_fraction ·
-            |Fz,ref| (-).
+        engage_fraction: Level 1 engages, and stays engaged, once Fz reaches engage_fraction ·
+            Fz,ref in the reference's direction (a press, not a pull) (-).
     """
     period: float = 0.02
     kc: List[float] = dataclasses.field(default_factory=lambda: [0.15, 0.15, 0.15])
@@ -102,7 +102,8 @@ class SlidingModeForceTask(LeafSystem):
         sigma = constraint_sigma(F, cfg.fz_ref)
         sigma_prev = x[:3] if x[3] > 0 else sigma
         phi = modified_constraint(sigma, sigma_prev, self._kc, cfg.period)
-        engaged = x[4] > 0 or abs(F[2]) >= cfg.engage_fraction * abs(cfg.fz_ref)
+        # A press in the reference's direction engages, not a pull of the same size.
+        engaged = x[4] > 0 or F[2] * np.sign(cfg.fz_ref) >= cfg.engage_fraction * abs(cfg.fz_ref)
         return sigma, phi, engaged
 
     def _Jn(self, context):

@@ -1,0 +1,141 @@
+"""PlateSupport alone: the table, the held corner, keyframes (forces against hand numbers)."""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import MultibodyPlant
+
+from drake_polish.station import load_cell, plate_rest_pose
+from drake_polish.systems.plate_support import (PlateSupport, PlateSupportConfig,
+                                                SupportKeyframe, hanging_sheet,
+                                                interpolate_keyframes, keyframe_table)
+
+
+@pytest.fixture(scope="module")
+def plant():
+    plant = MultibodyPlant(0.002)
+    load_cell(plant)
+    plant.Finalize()
+    return plant
+
+
+def _support(plant, config=PlateSupportConfig()):
+    return PlateSupport(plant, plant.GetBodyByName("plate"), plant.GetFrameByName("tcp"),
+                        plate_rest_pose(plant), config)
+
+
+def _evaluate(plant, support, X_W_plate, tcp_in_plate=(0.0, 0.0), t=0.0, v_plate=np.zeros(6)):
+    """Forces with the plate at X_W_plate and the TCP above plate point tcp_in_plate."""
+    context = support.CreateDefaultContext()
+    context.SetTime(t)
+    poses = [RigidTransform() for _ in range(plant.num_bodies())]
+    poses[plant.GetBodyByName("plate").index()] = X_W_plate
+    X_W_tcp = X_W_plate @ RigidTransform([tcp_in_plate[0], tcp_in_plate[1], 0.01])
+    X_ToolTcp = plant.GetFrameByName("tcp").GetFixedPoseInBodyFrame()
+    poses[plant.GetBodyByName("tool").index()] = X_W_tcp @ X_ToolTcp.inverse()
+    support.GetInputPort("body_poses").FixValue(context, poses)
+    state = np.concatenate([[1, 0, 0, 0, 0, 0, 0], v_plate])
+    support.GetInputPort("plate_state").FixValue(context, state)
+    forces = support.GetOutputPort("spatial_forces").Eval(context)
+    return forces[0].F_Bq_W, support.GetOutputPort("support_state").Eval(context)
+
+
+def test_resting_plate_is_carried_without_deflection(plant):
+    """At its rest pose the support carries exactly the plate's weight (0.576 kg)."""
+    support = _support(plant)
+    F, state = _evaluate(plant, support, plate_rest_pose(plant))
+    np.testing.assert_allclose(F.translational(), [0, 0, 0.576 * 9.81], atol=1e-9)
+    assert state[8] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_table_stiffness_under_the_tool(plant):
+    """Pushed 2 mm down, the plate feels k_table · 2 mm = 10 N back (plus its weight)."""
+    support = _support(plant)
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, -0.002])
+    F, state = _evaluate(plant, support, X, tcp_in_plate=(0.05, -0.03))
+    assert F.translational()[2] - 0.576 * 9.81 == pytest.approx(5e3 * 0.002, rel=1e-6)
+    assert state[6] == pytest.approx(5e3)
+    assert state[9:11] == pytest.approx([0.05, -0.03])
+
+
+def test_normal_force_acts_at_the_point_under_the_tool(plant):
+    """The spring force acts at the tool's point: its moment about the plate origin is r × f."""
+    support = _support(plant)
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, -0.002])
+    F, _ = _evaluate(plant, support, X, tcp_in_plate=(0.1, 0.0))
+    f_spring = 5e3 * 0.002
+    # r = (0.1, 0, 0) and f = (0, 0, 10): moment (0, -1, 0) (the weight acts at the origin).
+    assert F.rotational()[1] == pytest.approx(-0.1 * f_spring, rel=1e-6)
+
+
+def test_damping_opposes_the_plate_velocity(plant):
+    """A plate moving down is pushed up harder than one at rest (damping ratio 0.3)."""
+    support = _support(plant)
+    X = plate_rest_pose(plant)
+    F_rest, _ = _evaluate(plant, support, X)
+    F_moving, _ = _evaluate(plant, support, X, v_plate=np.array([0, 0, 0, 0, 0, -0.1]))
+    c = 2 * 0.3 * np.sqrt(5e3 * 0.576)
+    assert F_moving.translational()[2] - F_rest.translational()[2] == pytest.approx(c * 0.1,
+                                                                                     rel=1e-6)
+
+
+def test_hanging_sheet_compliance_by_hand():
+    """k_hanging at ξ = 0.25 of a 0.5 m span: 1/(ξ²(D-ξ)²/(3EID) + (ξ/D)²/k_h + (1-ξ/D)²/k_t)."""
+    config = PlateSupportConfig()
+    h, slope, k = hanging_sheet(0.25, 0.1, config, 1.0)
+    compliance = (0.25 ** 2 * 0.25 ** 2 / (3 * 1.035 * 0.5) + 0.5 ** 2 / 2e3 + 0.5 ** 2 / 5e3)
+    assert k == pytest.approx(1 / compliance)
+    assert h == pytest.approx(0.05)
+    assert slope == pytest.approx(0.2)
+    assert hanging_sheet(-0.01, 0.1, config, 1.0) == (0.0, 0.0, 0.0)
+    assert hanging_sheet(0.25, 0.0, config, 1.0) == (0.0, 0.0, 0.0)
+
+
+def test_held_corner_softens_the_support_under_the_tool(plant):
+    """With the corner lifted, a press at the plate centre meets the hanging sheet's stiffness
+    (a few hundred N/m), and the table's added once pushed through the gap h."""
+    config = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.1)])
+    support = _support(plant, config)
+    xi = 0.5 - np.hypot(0.2, 0.2)  # the centre's distance from the lift-off line
+    h, _, k_hang = hanging_sheet(xi, 0.1, config, 1.0)
+    # The plate's centre 10 mm below the unloaded sheet (not yet on the table).
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, h - 0.010])
+    _, state = _evaluate(plant, support, X)
+    assert state[6] == pytest.approx(k_hang)
+    assert k_hang < 1e3
+    # Pushed below the table: both act.
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, -0.001])
+    _, state = _evaluate(plant, support, X)
+    assert state[6] == pytest.approx(k_hang + 5e3)
+
+
+def test_keyframes_interpolate_linearly_and_hold_at_the_ends():
+    """Offsets, angles, stiffness and lift interpolate linearly between keyframes."""
+    table = keyframe_table([SupportKeyframe(time=1.0, offset=[0, 0, 0.0], rpy_deg=[0, 0, 0]),
+                            SupportKeyframe(time=3.0, offset=[0, 0, 0.02], rpy_deg=[10, 0, 0],
+                                            stiffness_scale=3.0, lift=0.05)])
+    offset, rpy, scale, lift = interpolate_keyframes(table, 2.0)
+    np.testing.assert_allclose(offset, [0, 0, 0.01])
+    assert rpy[0] == pytest.approx(np.radians(5))
+    assert scale == pytest.approx(2.0) and lift == pytest.approx(0.025)
+    assert interpolate_keyframes(table, 0.0)[2] == 1.0
+    assert interpolate_keyframes(table, 9.0)[3] == pytest.approx(0.05)
+
+
+def test_tilted_support_pulls_the_plate_toward_the_new_normal(plant):
+    """A support tilted by 10° about x makes a level plate feel a restoring torque about +x."""
+    config = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, rpy_deg=[10, 0, 0])])
+    support = _support(plant, config)
+    F, state = _evaluate(plant, support, plate_rest_pose(plant))
+    assert F.rotational()[0] > 0
+    assert state[3] == pytest.approx(np.radians(10))
+
+
+def test_invalid_support_is_refused():
+    """Non-positive stiffness, decreasing keyframe times and negative lifts raise ValueError."""
+    with pytest.raises(ValueError, match="table_stiffness"):
+        PlateSupportConfig(table_stiffness=0).validate()
+    with pytest.raises(ValueError, match="must not decrease"):
+        PlateSupportConfig(keyframes=[SupportKeyframe(time=2), SupportKeyframe(time=1)]).validate()
+    with pytest.raises(ValueError, match="lift"):
+        PlateSupportConfig(keyframes=[SupportKeyframe(lift=-0.1)]).validate()

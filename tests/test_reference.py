@@ -1,0 +1,158 @@
+"""Tests of drake_polish.systems.reference.ReferencePath (Level 2's reference p_ref)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from drake_polish.systems.reference import ReferencePath, ReferencePathConfig
+
+START = np.array([0.6, 0.1, 0.2, 3.1, 0.05, -0.3])
+T_ENGAGE = 0.4
+
+
+def make(**changes):
+    config = dataclasses.replace(ReferencePathConfig(), **changes)  # R 0.08 m, 10 s, lead-in 2 s
+    system = ReferencePath(config, START, period=0.02)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("engaged").FixValue(context, [0.0])
+    return system, context
+
+
+def set_engaged(system, context, engaged):
+    system.GetInputPort("engaged").FixValue(context, [float(engaged)])
+
+
+def step(system, context):
+    xd = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    context.SetDiscreteState(xd)
+    return xd
+
+
+def pose_ref(system, context, t=None):
+    if t is not None:
+        context.SetTime(t)
+    return system.GetOutputPort("pose_ref").Eval(context).copy()
+
+
+def engage(system, context, t=T_ENGAGE):
+    """Engaged seen at the tick at t: the path clock starts there."""
+    context.SetTime(t)
+    set_engaged(system, context, 1)
+    step(system, context)
+
+
+def test_before_engagement_the_reference_is_the_start_pose():
+    """Until Level 1 engages, p_ref is the start pose, whatever the time and the updates."""
+    system, context = make()
+    for t in (0.0, 0.02, 1.3):
+        context.SetTime(t)
+        step(system, context)
+        np.testing.assert_array_equal(pose_ref(system, context), START)
+
+
+def test_the_path_starts_at_the_start_pose_when_engaged():
+    """At the engagement tick (tau = 0) p_ref is still the start pose (the circle's centre)."""
+    system, context = make()
+    context.SetTime(T_ENGAGE)
+    set_engaged(system, context, 1)
+    np.testing.assert_allclose(pose_ref(system, context), START, atol=1e-15)
+    x = step(system, context)
+    assert x[0] == T_ENGAGE
+    np.testing.assert_allclose(pose_ref(system, context), START, atol=1e-15)
+
+
+@pytest.mark.parametrize("tau, dxy", [
+    # r = R·s²(3 - 2s), s = tau / 2 s; θ = 2π tau / 10 s
+    (0.5, [0.0125 * math.cos(0.1 * math.pi), 0.0125 * math.sin(0.1 * math.pi)]),
+    (1.0, [0.04 * 0.8090169943749475, 0.04 * 0.5877852522924731]),
+    (1.5, [0.0675 * math.cos(0.3 * math.pi), 0.0675 * math.sin(0.3 * math.pi)]),
+])
+def test_lead_in_spirals_out_with_a_smoothstep_radius(tau, dxy):
+    """During the lead-in the radius grows as R·s²(3 - 2s) while the angle turns at 2π/period."""
+    system, context = make()
+    engage(system, context)
+    p = pose_ref(system, context, T_ENGAGE + tau)
+    np.testing.assert_allclose(p[:2] - START[:2], dxy, atol=1e-12)
+    np.testing.assert_array_equal(p[2:], START[2:])
+
+
+@pytest.mark.parametrize("tau, xy", [(2.5, [0.6, 0.18]), (5.0, [0.52, 0.1]), (7.5, [0.6, 0.02]),
+                                     (10.0, [0.68, 0.1]), (12.5, [0.6, 0.18])])
+def test_after_the_lead_in_the_path_is_the_circle(tau, xy):
+    """After the lead-in, p_ref runs on the circle of radius 0.08 m, one turn per 10 s."""
+    system, context = make()
+    engage(system, context)
+    p = pose_ref(system, context, T_ENGAGE + tau)
+    np.testing.assert_allclose(p[:2], xy, atol=1e-12)
+    np.testing.assert_array_equal(p[2:], START[2:])
+
+
+def test_radius_and_period_are_configurable():
+    """With R = 0.05 m, 4 s per turn, no lead-in: at tau = 1 s p_ref = centre + [0, 0.05]."""
+    system, context = make(radius=0.05, period=4.0, lead_in=0.0)
+    engage(system, context)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 1.0)[:2], [0.6, 0.15],
+                               atol=1e-12)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 3.0)[:2], [0.6, 0.05],
+                               atol=1e-12)
+
+
+def test_clockwise_runs_the_other_way():
+    """Clockwise, a quarter turn after the lead-in start is at centre - [0, R]."""
+    system, context = make(clockwise=True)
+    engage(system, context)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 2.5)[:2], [0.6, 0.02],
+                               atol=1e-12)
+
+
+def test_engagement_time_latches():
+    """Once latched, later ticks keep the first engagement time, engaged or not."""
+    system, context = make()
+    engage(system, context)
+    for t, engaged in ((0.42, 1), (0.44, 0), (0.46, 1)):
+        context.SetTime(t)
+        set_engaged(system, context, engaged)
+        assert step(system, context)[0] == T_ENGAGE
+    set_engaged(system, context, 0)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 2.5)[:2], [0.6, 0.18],
+                               atol=1e-12)
+
+
+def test_point_shape_blends_to_the_configured_point_then_holds_it():
+    """The "point" shape: the start pose before engagement, a smoothstep blend from the
+    start to the configured x, y over the 2 s lead-in (halfway at 1 s), then the point."""
+    system, context = make(shape="point", center=[0.5, 0.0])
+    np.testing.assert_array_equal(pose_ref(system, context, 0.1), START)
+    engage(system, context)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE), START, atol=1e-12)
+    halfway = (START[:2] + np.array([0.5, 0.0])) / 2
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 1.0)[:2], halfway,
+                               atol=1e-12)
+    for tau in (2.0, 7.3):
+        p = pose_ref(system, context, T_ENGAGE + tau)
+        np.testing.assert_allclose(p, [0.5, 0.0, *START[2:]], atol=1e-12)
+
+
+def test_point_shape_without_centre_stays_at_the_start():
+    """The "point" shape with no centre holds the start x, y."""
+    system, context = make(shape="point")
+    engage(system, context)
+    np.testing.assert_array_equal(pose_ref(system, context, T_ENGAGE + 3.0), START)
+
+
+def test_configured_centre_is_the_circle_centre():
+    """With a configured centre, the circle runs around it after the lead-in."""
+    system, context = make(center=[0.55, 0.05])
+    engage(system, context)
+    np.testing.assert_allclose(pose_ref(system, context, T_ENGAGE + 5.0)[:2], [0.47, 0.05],
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("changes", [dict(shape="square"), dict(center=[0.1]),
+                                     dict(radius=0.0), dict(period=-1.0), dict(lead_in=-0.5)])
+def test_invalid_config_raises(changes):
+    """An invalid configuration raises ValueError when the system is built."""
+    with pytest.raises(ValueError):
+        ReferencePath(dataclasses.replace(ReferencePathConfig(), **changes), START)
