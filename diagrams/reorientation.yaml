@@ -1,7 +1,9 @@
 # Section 8.3, reorientation experiment (Fig. 13): the reference is one fixed 2D point (the
 # plate's centre, under the tool at q0) while the plate tilts widely, to ±30 deg about
 # both horizontal axes, about that point. The tool must stay perpendicular (Level 1's
-# torque constraints).
+# torque constraints). The support pivots about the tool's point at the table's height, so
+# in the recording the plate's edges dip into the table: the contact model ignores the
+# table for the plate, which the support holds.
 kind: polishing
 name: reorientation
 description: >-

@@ -39,11 +39,11 @@ def resolve_scenario(name: str) -> Path:
 def _run_one(path: Path, out_dir: Path, args):
     from drake_polish.scenario import load_polishing_scenario, scenario_kind
     kind = scenario_kind(path)
-    print(f"{path} -> {out_dir}", file=sys.stderr)
     if kind == "dc_motor":
         from drake_polish.dc_motor_study import load_dc_motor_scenario, run_dc_motor_scenario
         from drake_polish.runner import finish_output, prepare_output
         scenario = load_dc_motor_scenario(path)
+        print(f"{path} -> {out_dir}", file=sys.stderr)
         tmp = prepare_output(out_dir, args.force)
         try:
             metrics = run_dc_motor_scenario(scenario, tmp)
@@ -52,6 +52,7 @@ def _run_one(path: Path, out_dir: Path, args):
         return metrics
     from drake_polish.runner import run_polishing_scenario
     scenario = load_polishing_scenario(path)
+    print(f"{path} -> {out_dir}", file=sys.stderr)
     return run_polishing_scenario(
         scenario, out_dir, duration=args.duration, recording=not args.no_recording,
         graphviz=args.graphviz, force=args.force, source=str(path))
@@ -67,6 +68,12 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("results")
     single = len(paths) == 1 and args.scenarios
     targets = [out if single and args.out else out / p.stem for p in paths]
+    if not args.force:
+        # Refuse before anything runs: earlier results are never silently overwritten.
+        for target in targets + ([] if args.scenarios else [out / "comparison.md"]):
+            if target.exists():
+                raise UsageError(f"{target}: exists; choose another --out or pass --force "
+                                 f"to replace it")
     try:
         results = {}
         for path, target in zip(paths, targets):

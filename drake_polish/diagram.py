@@ -3,7 +3,8 @@
     station.wrench ─► ForceSensorFilter ─► SlidingModeForceTask ◄─► SwitchingGainAdapter
     station.arm_state ─► ToolKinematics ─► (Jn) Level 1, (p, J) TrackingTask ◄─ ReferencePath
     station.arm_state ─► HomeConfigurationTask
-    Levels 1-3 ─► TaskPrioritySolver ─► VelocityCommandIntegrator ─► [delay] ─► station
+    Levels 1-3 ─► TaskPrioritySolver ─► VelocityCommandIntegrator ─► [delay] ─► Supervisor
+        ─► station           (SensorFaults between the filter and the controller, if any)
 
 Every control system updates on the one period Ts; everything between the force read and
 the integrator is computed from its inputs, so the command sent at tick k uses the force
@@ -15,7 +16,9 @@ from typing import Dict, Optional
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import DiscreteTimeDelay, LogVectorOutput, ZeroOrderHold
+from pydrake.common import RandomDistribution
+from pydrake.systems.primitives import (DiscreteTimeDelay, LogVectorOutput, RandomSource,
+                                        ZeroOrderHold)
 
 from drake_polish.scenario import PolishingScenario
 from drake_polish.station import (BASE_FRAME, PLATE_MODEL, TCP_FRAME, MakeArmPlant,
@@ -25,6 +28,8 @@ from drake_polish.systems.ground_truth import GroundTruth
 from drake_polish.systems.home_task import HomeConfigurationTask
 from drake_polish.systems.kinematics import ToolKinematics
 from drake_polish.systems.reference import ReferencePath, path_xy
+from drake_polish.systems.sensor_faults import SensorFaults
+from drake_polish.systems.supervisor import Supervisor
 from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
 from drake_polish.systems.switching_gain_adapter import SwitchingGainAdapter
 from drake_polish.systems.task_priority_solver import TaskPrioritySolver
@@ -60,6 +65,7 @@ class PolishingDiagram:
     timer: TickTimer
     start_pose: np.ndarray
     X_W_base: object
+    supervisor: object
 
 
 def _with_period(config, period):
@@ -81,6 +87,16 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     force_filter = builder.AddNamedSystem("force_filter", ForceSensorFilter(
         dataclasses.replace(ctrl.sensor_filter, time_step=h)))
     builder.Connect(station.GetOutputPort("wrench"), force_filter.get_input_port())
+    # What the controller reads: the filtered wrench, through any injected sensor faults.
+    wrench_seen = force_filter.get_output_port()
+    faults = scenario.faults
+    if faults.affects_reading:
+        sensor_faults = builder.AddNamedSystem("sensor_faults", SensorFaults(faults, Ts))
+        builder.Connect(wrench_seen, sensor_faults.GetInputPort("wrench"))
+        noise = builder.AddNamedSystem("fault_noise", RandomSource(
+            RandomDistribution.kGaussian, 6, Ts))
+        builder.Connect(noise.get_output_port(), sensor_faults.GetInputPort("noise"))
+        wrench_seen = sensor_faults.GetOutputPort("wrench_seen")
 
     arm_plant = MakeArmPlant()
     kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
@@ -92,7 +108,7 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
         _with_period(ctrl.level1, Ts), timer=timer))
     adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
         ctrl.switching_gain, Ts, timer=timer))
-    builder.Connect(force_filter.get_output_port(), level1.GetInputPort("wrench"))
+    builder.Connect(wrench_seen, level1.GetInputPort("wrench"))
     builder.Connect(kinematics.GetOutputPort("Jn"), level1.GetInputPort("Jn"))
     builder.Connect(arm_state, level1.GetInputPort("arm_state"))
     builder.Connect(adapter.GetOutputPort("switching_gain"), level1.GetInputPort("switching_gain"))
@@ -123,12 +139,21 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
 
     command = integrator.get_output_port()
-    delay = _communication_delay(int(ctrl.communication_delay_samples), Ts)
+    delay = _communication_delay(int(faults.communication_delay_samples), Ts)
     if delay is not None:
         builder.AddSystem(delay)
         builder.Connect(command, delay.get_input_port())
         command = delay.get_output_port()
-    builder.Connect(command, station.GetInputPort("qdot_command"))
+    # The supervisor sits on the robot's side of the link, last before the joint servo.
+    supervisor = builder.AddNamedSystem("supervisor", _make_supervisor(scenario, arm_plant, timer))
+    builder.Connect(command, supervisor.GetInputPort("qdot_command"))
+    builder.Connect(wrench_seen, supervisor.GetInputPort("wrench"))
+    builder.Connect(arm_state, supervisor.GetInputPort("arm_state"))
+    builder.Connect(kinematics.GetOutputPort("Jn"), supervisor.GetInputPort("Jn"))
+    builder.Connect(solver.GetOutputPort("level1_min_singular_value"),
+                    supervisor.GetInputPort("level1_min_singular_value"))
+    builder.Connect(level1.GetOutputPort("engaged"), supervisor.GetInputPort("engaged"))
+    builder.Connect(supervisor.GetOutputPort("qdot_safe"), station.GetInputPort("qdot_command"))
 
     truth = builder.AddNamedSystem("ground_truth", GroundTruth(
         plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL)))
@@ -144,7 +169,9 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
                                         builder, Ts)
     for name, port_name in STATION_SIGNALS.items():
         loggers[name] = LogVectorOutput(station.GetOutputPort(port_name), builder, Ts)
-    loggers["qdot_sent"] = LogVectorOutput(command, builder, Ts)
+    loggers["qdot_sent"] = LogVectorOutput(supervisor.GetOutputPort("qdot_safe"), builder, Ts)
+    loggers["supervisor_status"] = LogVectorOutput(supervisor.GetOutputPort("status"), builder, Ts)
+    loggers["wrench_seen"] = LogVectorOutput(wrench_seen, builder, Ts)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
 
@@ -153,7 +180,17 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     X_W_base = plant.GetFrameByName(BASE_FRAME).CalcPoseInWorld(plant.CreateDefaultContext())
     if meshcat is not None:
         _draw_reference(meshcat, scenario, reference.center, start_pose, X_W_base)
-    return PolishingDiagram(diagram, station, loggers, timer, start_pose, X_W_base)
+    return PolishingDiagram(diagram, station, loggers, timer, start_pose, X_W_base, supervisor)
+
+
+def _make_supervisor(scenario, arm_plant, timer):
+    """The Supervisor with the arm's limits (from the model) and the scenario's thresholds."""
+    joints = [arm_plant.GetJointByName(f"right_j{i}") for i in range(7)]
+    q_lower = [j.position_lower_limits()[0] for j in joints]
+    q_upper = [j.position_upper_limits()[0] for j in joints]
+    v_limit = [j.velocity_upper_limits()[0] for j in joints]
+    return Supervisor(scenario.supervisor, scenario.controller.level1.fz_ref, q_lower, q_upper,
+                      v_limit, scenario.controller.period, timer)
 
 
 def _communication_delay(samples: int, period: float):

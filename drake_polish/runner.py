@@ -29,6 +29,7 @@ from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.metrics import compute_metrics
 from drake_polish.plots import write_plots
 from drake_polish.scenario import PolishingScenario, validate_polishing_scenario
+from drake_polish.systems.supervisor import ABORT_REASONS
 
 
 class OutputExistsError(FileExistsError):
@@ -98,15 +99,26 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
         meshcat.StartRecording(frames_per_second=scenario.recording_fps,
                                set_visualizations_while_recording=False)
     wall0 = time.perf_counter()
+    supervisor_context = built.supervisor.GetMyContextFromRoot(context)
+    status_port = built.supervisor.GetOutputPort("status")
+    t_abort = None
     try:
         simulator.Initialize()
-        t = 0.0
-        while t < duration - 1e-9:
-            t = min(duration, t + chunk)
-            simulator.AdvanceTo(t)
+        t_stop = duration
+        while context.get_time() < t_stop - 1e-9:
+            simulator.AdvanceTo(min(t_stop, context.get_time() + chunk))
             progress.update(context.get_time())
+            supervisor_status = status_port.Eval(supervisor_context)
+            if t_abort is None and supervisor_status[0] > 0:
+                # Run on until the safe stop has ended, so that it is in the logs.
+                t_abort = float(supervisor_status[2])
+                t_stop = min(duration, t_abort + scenario.supervisor.stop_duration + 0.2)
+                code = int(supervisor_status[1])
+                status, reason = "aborted", f"supervisor: {ABORT_REASONS[code]}"
     except Exception as e:  # A solver failure ends the run; its results are kept.
-        status, reason = "aborted", f"simulation error at t = {context.get_time():.3f} s: {e}"
+        status = "aborted"
+        reason = f"simulation error at t = {context.get_time():.3f} s: {e}"
+        t_abort = context.get_time() if t_abort is None else t_abort
     wall = time.perf_counter() - wall0
     progress.update(context.get_time(), final=True)
     if meshcat is not None:
@@ -117,9 +129,12 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
         data = logger.FindLog(context)
         log[name] = data.data().copy()
         times = data.sample_times().copy()
+    if t_abort is not None and reason.startswith("supervisor:"):
+        reason += _abort_detail(log, times, t_abort, scenario)
     info = {
         "status": status,
         "reason": reason,
+        "t_abort": t_abort,
         "t_end": float(context.get_time()),
         "wall_time_s": wall,
         "real_time_factor": float(context.get_time() / wall) if wall > 0 else None,
@@ -128,6 +143,35 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
         "diagram": built.diagram,
     }
     return times, log, info
+
+
+def _abort_detail(log, times, t_abort, scenario) -> str:
+    """The logged values behind a supervisor abort, for the reason line."""
+    if times is None or times.size == 0:
+        return ""
+    k = int(np.clip(np.searchsorted(times, t_abort - 1e-9), 0, times.size - 1))
+    F = log["wrench_seen"][:, k]
+    code = int(log["supervisor_status"][1, min(k + 1, times.size - 1)])
+    cfg = scenario.supervisor
+    if code == 1:
+        return (f" (smallest singular value {log['level1_min_singular_value'][0, k]:.4g} < "
+                f"{cfg.min_singular_value:g})")
+    if code == 2:
+        return f" (F = [{F[0]:.2f}, {F[1]:.2f}, {F[2]:.2f}] N at t = {times[k]:.2f} s)"
+    if code == 3:
+        return f" (torques [{F[3]:.3f}, {F[4]:.3f}, {F[5]:.3f}] N·m at t = {times[k]:.2f} s)"
+    if code in (4, 5):
+        q = log["arm_state"][:, k]
+        return f" (q = {np.round(q[:7], 3).tolist()}, q̇ = {np.round(q[7:], 3).tolist()})"
+    if code == 6:
+        return f" (|Fz| < {cfg.contact_force:g} N for more than {cfg.contact_lost_time:g} s)"
+    if code == 8:
+        return f" (the reading did not change for {cfg.stale_periods} periods)"
+    if code == 10:
+        error = np.abs(log["arm_state"][7:, k] - log["qdot_sent"][:, max(k - 1, 0)])
+        return (f" (|q̇ - q̇c| up to {error.max():.2f} rad/s for more than "
+                f"{cfg.tracking_error_time:g} s)")
+    return ""
 
 
 def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
@@ -165,7 +209,7 @@ def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
             "warnings": warnings,
         }
         if info["status"] == "aborted":
-            metrics["t_abort"] = info["t_end"]
+            metrics["t_abort"] = info["t_abort"]
         if times is not None and times.size > 1:
             summary = compute_metrics(log, times, fz_ref, info["X_W_base"], scenario.phases)
             metrics["t_engaged"] = summary["t_engaged"]

@@ -56,7 +56,7 @@ def scenario(approach_speed=None, communication_delay_samples=0):
     s = PolishingScenario()
     s.station.plant.time_step = H
     s.controller.period = TS
-    s.controller.communication_delay_samples = communication_delay_samples
+    s.faults.communication_delay_samples = communication_delay_samples
     if approach_speed is not None:
         s.controller.level1 = dataclasses.replace(s.controller.level1,
                                                   approach_speed=approach_speed)
@@ -116,7 +116,7 @@ def make_controller_chain(scn, wrench_before, wrench_after, step_time, extra_hol
     integrator = builder.AddNamedSystem("velocity_integrator", VelocityCommandIntegrator(Ts, 7))
     builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
     command = integrator.get_output_port()
-    delay = _communication_delay(int(ctrl.communication_delay_samples), Ts)  # diagram.py's
+    delay = _communication_delay(int(scn.faults.communication_delay_samples), Ts)  # diagram.py's
     if delay is not None:
         builder.AddSystem(delay)
         builder.Connect(command, delay.get_input_port())
@@ -165,6 +165,14 @@ def expected_first_tick(step_time, h=H, Ts=TS):
     return (math.floor(t_sample / Ts + 1e-9) + 1) * Ts
 
 
+def _input_source(diagram, system_name, port_name):
+    """(system, output port) feeding input `port_name` of subsystem `system_name`."""
+    for (sys_in, i), (sys_out, o) in diagram.connection_map().items():
+        if sys_in.get_name() == system_name and sys_in.get_input_port(i).get_name() == port_name:
+            return sys_out.get_name(), sys_out.get_output_port(o).get_name()
+    return None
+
+
 def connections(diagram, rename):
     """(input system, input port, output system, output port) of the controller's inputs."""
     result = set()
@@ -189,7 +197,9 @@ def test_chain_is_wired_as_make_polishing_diagram(delay_samples):
     expected_source = (("communication_delay", ours.GetSubsystemByName("communication_delay")
                         .get_output_port().get_name()) if delay_samples
                        else ("velocity_integrator", "qdot_command"))
-    assert _station_sources(real)["qdot_command"] == expected_source
+    # ... through the supervisor, which passes it on at the ticks (tested in test_supervisor.py)
+    assert _station_sources(real)["qdot_command"] == ("supervisor", "qdot_safe")
+    assert _input_source(real, "supervisor", "qdot_command") == expected_source
     real_context = real.CreateDefaultContext()
     ours_context = ours.CreateDefaultContext()
     for name in CONTROLLER_SYSTEMS:

@@ -1,0 +1,118 @@
+"""Scenario files: every shipped one loads; bad input gets one clear line and exit status 2."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from drake_polish.cli import main, packaged_scenarios_dir
+from drake_polish.scenario import (ScenarioError, load_polishing_scenario, scenario_kind,
+                                   validate_polishing_scenario)
+
+SHIPPED = sorted(packaged_scenarios_dir().glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_scenario_loads_and_validates(path):
+    """Each file in diagrams/ loads with its schema and passes validation."""
+    if scenario_kind(path) == "dc_motor":
+        from drake_polish.dc_motor_study import load_dc_motor_scenario
+        load_dc_motor_scenario(path)
+    else:
+        scenario = load_polishing_scenario(path)
+        assert validate_polishing_scenario(scenario, str(path)) == []
+
+
+def test_comparison_files_differ_only_in_the_law():
+    """comparison_fsg and comparison_asg are the same experiment but for the gain law."""
+    fsg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_fsg.yaml")
+    asg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_asg.yaml")
+    assert fsg.controller.switching_gain.law == "FSG"
+    assert asg.controller.switching_gain.law == "M5"
+    assert asg.controller.switching_gain.u_plus == fsg.controller.switching_gain.u_plus == 0.84
+    assert list(asg.controller.switching_gain.weights) == [0.01, 1.0, 1.0]
+    fsg.controller.switching_gain = asg.controller.switching_gain
+    fsg.name, fsg.description = asg.name, asg.description
+    assert repr(fsg) == repr(asg)
+
+
+BAD = {
+    "unknown_key": ("kind: polishing\nduratoin: 5\n", "duratoin: unknown key"),
+    "nested_unknown_key": ("controller:\n  level1:\n    kcc: [1, 2, 3]\n",
+                           "controller.level1.kcc: unknown key"),
+    "wrong_type": ("duration: five\n", "duration: 'five' should be a number"),
+    "wrong_type_in_list": ("phases:\n  - {name: a, t0: x}\n", "phases[0].t0: 'x'"),
+    "not_yaml": ("kind: polishing\n  duration: [1\n", "not valid YAML"),
+    "not_a_mapping": ("- 1\n- 2\n", "must be a YAML mapping"),
+    "zero_gain": ("controller:\n  switching_gain: {law: FSG, u_plus: 0.0}\n",
+                  "controller.switching_gain: switching gain law FSG needs u_plus > 0, got 0.0"),
+    "negative_mu": ("controller:\n  switching_gain: {law: M5, mu: -1.0}\n",
+                    "needs mu > 0, got -1.0"),
+    "negative_kc": ("controller:\n  level1: {kc: [0.15, -0.1, 0.15]}\n", "controller.level1: kc"),
+    "period_not_multiple": ("controller: {period: 0.021}\n",
+                            "controller.period: 0.021 is not a whole multiple of the plant step"),
+    "design_rule_f_sm": ("controller: {period: 0.008}\n",
+                         "Section 6 rule f_sm_below_f_rc is broken"),
+    "design_rule_kc": ("controller:\n  level1: {kc: [0.05, 0.05, 0.05]}\n",
+                       "Section 6 rule level1_bandwidth is broken"),
+    "unknown_law": ("controller:\n  switching_gain: {law: M9}\n", "unknown switching gain law 'M9'"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_scenario_gets_one_line_naming_file_key_value_and_status_2(case, tmp_path, capsys):
+    """Each bad input: one line on stderr naming the file and the problem; exit 2; no output."""
+    text, expected = BAD[case]
+    path = tmp_path / f"{case}.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    status = main(["run", str(path), "--out", str(out), "--no-recording", "--duration", "0.1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert len(err) == 1, err
+    assert str(path) in err[0] and expected in err[0], err[0]
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [path]  # nothing half-written beside it either
+
+
+def test_missing_file_gets_one_line_and_status_2(tmp_path, capsys):
+    """A missing scenario file: one line that names it, exit 2."""
+    status = main(["run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and "nope.yaml: no such scenario file" in err[0]
+
+
+def test_design_rule_violation_allowed_runs_with_a_warning(tmp_path):
+    """allow_design_rule_violations: true accepts the scenario and records the warning."""
+    path = tmp_path / "allowed.yaml"
+    path.write_text("controller:\n  allow_design_rule_violations: true\n"
+                    "  level1: {kc: [0.05, 0.05, 0.05]}\n")
+    scenario = load_polishing_scenario(path)
+    warnings = validate_polishing_scenario(scenario, str(path))
+    assert any("level1_bandwidth is broken (allowed)" in w for w in warnings)
+
+
+def test_existing_output_folder_is_refused_without_force(tmp_path, capsys):
+    """An existing results folder is never overwritten silently: exit 2, its files kept."""
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "metrics.json").write_text("{}")
+    status = main(["run", "comparison_asg", "--out", str(out), "--no-recording",
+                   "--duration", "0.1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and "--force" in err[0]
+    assert (out / "metrics.json").read_text() == "{}"
+
+
+def test_bad_duration_is_refused(capsys):
+    """--duration must be positive."""
+    assert main(["run", "comparison_asg", "--duration", "-1"]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_cli_usage_error_exits_2():
+    """An unknown subcommand or option exits 2 (argparse's one-line usage error)."""
+    result = subprocess.run([sys.executable, "-m", "drake_polish.cli", "frobnicate"],
+                            capture_output=True, text=True)
+    assert result.returncode == 2

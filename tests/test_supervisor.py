@@ -1,0 +1,177 @@
+"""The Supervisor alone: one test per rule, the safe stop, and the retraction."""
+
+import numpy as np
+import pytest
+
+from drake_polish.diagram import _make_supervisor
+from drake_polish.scenario import PolishingScenario
+from drake_polish.station import MakeArmPlant
+from drake_polish.core.dh import SAWYER_Q0
+from drake_polish.systems.supervisor import ABORT_REASONS, Supervisor, SupervisorConfig
+
+TS = 0.02
+PRESS = np.array([0.1, -0.1, -15.0, 0.01, -0.01, 0.0])
+
+
+@pytest.fixture(scope="module")
+def arm_plant():
+    return MakeArmPlant()
+
+
+def make(arm_plant, **overrides):
+    scenario = PolishingScenario()
+    for key, value in overrides.items():
+        setattr(scenario.supervisor, key, value)
+    supervisor = _make_supervisor(scenario, arm_plant, None)
+    context = supervisor.CreateDefaultContext()
+    Jn = np.zeros((6, 7))
+    Jn[:, :6] = np.eye(6)
+    inputs = {"qdot_command": np.full(7, 0.1), "wrench": PRESS,
+              "arm_state": np.concatenate([SAWYER_Q0, np.full(7, 0.1)]),
+              "Jn": Jn.reshape(-1), "level1_min_singular_value": [0.04], "engaged": [1.0]}
+    for name, value in inputs.items():
+        supervisor.GetInputPort(name).FixValue(context, value)
+    return supervisor, context
+
+
+def tick(supervisor, context, t, **inputs):
+    """Set inputs, advance the context to time t, run the tick's update; return (qdot, status)."""
+    for name, value in inputs.items():
+        supervisor.GetInputPort(name).FixValue(context, value)
+    context.SetTime(t)
+    qdot = supervisor.GetOutputPort("qdot_safe").Eval(context).copy()
+    status = supervisor.GetOutputPort("status").Eval(context).copy()
+    context.SetDiscreteState(supervisor.EvalUniquePeriodicDiscreteUpdate(context).get_vector().value())
+    return qdot, status
+
+
+def test_passes_the_command_through_when_all_is_well(arm_plant):
+    """With every value in range the command goes through unchanged, tick after tick."""
+    supervisor, context = make(arm_plant)
+    for k in range(10):
+        qdot, status = tick(supervisor, context, k * TS, wrench=PRESS + 0.01 * k)
+        np.testing.assert_array_equal(qdot, np.full(7, 0.1))
+        assert status[0] == 0
+
+
+@pytest.mark.parametrize("rule, inputs", [
+    (1, {"level1_min_singular_value": [0.001]}),
+    (2, {"wrench": np.array([0, 0, -46.0, 0, 0, 0])}),
+    (2, {"wrench": np.array([26.0, 0, -15.0, 0, 0, 0])}),
+    (3, {"wrench": np.array([0, 0, -15.0, 0.3, 0, 0])}),
+    (4, {"arm_state": np.concatenate([[3.03], SAWYER_Q0[1:], np.zeros(7)])}),
+    (5, {"arm_state": np.concatenate([SAWYER_Q0, [1.7], np.zeros(6)])}),
+    (7, {"wrench": np.array([0, 0, np.nan, 0, 0, 0])}),
+    (9, {"qdot_command": np.full(7, np.nan)}),
+])
+def test_each_rule_stops_the_robot(arm_plant, rule, inputs):
+    """The rule trips on its first violating tick, and the command sent is already the stop."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)
+    qdot, status = tick(supervisor, context, TS, **inputs)
+    assert status[0] == 1 and status[1] == rule, ABORT_REASONS[int(status[1])]
+    assert status[2] == pytest.approx(TS)
+    assert np.all(np.isfinite(qdot))
+
+
+def test_contact_lost_longer_than_the_limit_stops(arm_plant):
+    """|Fz| < 1 N after engagement for more than 0.5 s stops; a shorter loss does not."""
+    supervisor, context = make(arm_plant)
+    loss = np.array([0, 0, -0.2, 0, 0, 0])
+    for k in range(20):  # 0.4 s without contact, then back
+        _, status = tick(supervisor, context, k * TS, wrench=loss + 1e-4 * k)
+    _, status = tick(supervisor, context, 20 * TS, wrench=PRESS)
+    assert status[0] == 0
+    supervisor, context = make(arm_plant)
+    for k in range(40):
+        _, status = tick(supervisor, context, k * TS, wrench=loss + 1e-4 * k)
+        if status[0]:
+            break
+    assert status[1] == 6
+    assert k * TS > 0.5
+
+
+def test_contact_is_not_required_before_engagement(arm_plant):
+    """During the approach (not engaged) no contact is expected: no abort."""
+    supervisor, context = make(arm_plant)
+    for k in range(60):
+        _, status = tick(supervisor, context, k * TS, engaged=[0.0],
+                         wrench=np.array([0, 0, 1e-4 * k, 0, 0, 0]))
+    assert status[0] == 0
+
+
+def test_a_stale_reading_stops(arm_plant):
+    """The same reading for 5 periods (a dropout holding the last value) stops the robot."""
+    supervisor, context = make(arm_plant)
+    for k in range(10):
+        _, status = tick(supervisor, context, k * TS, wrench=PRESS)
+        if status[0]:
+            break
+    assert status[1] == 8
+    assert k == 5
+
+
+def test_joints_not_following_the_command_stop(arm_plant):
+    """q̇ far from the command for more than 0.3 s (a blocked arm) stops the robot."""
+    supervisor, context = make(arm_plant)
+    blocked = np.concatenate([SAWYER_Q0, np.zeros(7)])
+    command = np.zeros(7)
+    command[0] = 0.5
+    for k in range(40):
+        _, status = tick(supervisor, context, k * TS, arm_state=blocked, qdot_command=command,
+                         wrench=PRESS + 1e-3 * k)
+        if status[0]:
+            break
+    assert status[1] == 10
+    assert 0.3 < k * TS <= 0.4
+
+
+def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
+    """After an abort the command falls linearly from its last value to zero in 0.3 s."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)
+    _, status = tick(supervisor, context, TS, level1_min_singular_value=[0.0])
+    assert status[1] == 1
+    for dt, fraction in ((0.0, 1.0), (0.15, 0.5), (0.3, 0.0), (1.0, 0.0)):
+        context.SetTime(TS + dt)
+        qdot = supervisor.GetOutputPort("qdot_safe").Eval(context)
+        np.testing.assert_allclose(qdot, 0.1 * fraction, atol=1e-12)
+
+
+def test_overforce_retracts_along_the_tool_axis(arm_plant):
+    """Pressing too hard adds a retraction: Jn·q̇ points along -z of the tool, then stops."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)
+    tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
+    Jn = supervisor.GetInputPort("Jn").Eval(context).reshape(6, 7)
+    context.SetTime(TS + 0.5)  # command ramp over; retraction at its peak
+    twist = Jn @ supervisor.GetOutputPort("qdot_safe").Eval(context)
+    np.testing.assert_allclose(twist, [0, 0, -0.01, 0, 0, 0], atol=1e-9)
+    context.SetTime(TS + 1.5)
+    np.testing.assert_allclose(supervisor.GetOutputPort("qdot_safe").Eval(context), 0, atol=1e-12)
+
+
+def test_abort_is_latched(arm_plant):
+    """Once aborted the supervisor stays aborted when the values come back in range."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0, level1_min_singular_value=[0.0])
+    for k in range(1, 5):
+        qdot, status = tick(supervisor, context, k * TS, level1_min_singular_value=[0.04],
+                            wrench=PRESS + 0.01 * k)
+        assert status[0] == 1 and status[1] == 1
+
+
+def test_disabled_supervisor_passes_everything(arm_plant):
+    """enabled: false never aborts, even on a non-finite reading."""
+    supervisor, context = make(arm_plant, enabled=False)
+    qdot, status = tick(supervisor, context, 0.0, wrench=np.full(6, np.nan))
+    assert status[0] == 0
+    np.testing.assert_array_equal(qdot, np.full(7, 0.1))
+
+
+def test_invalid_thresholds_are_refused():
+    """Non-positive thresholds raise ValueError naming the field."""
+    with pytest.raises(ValueError, match="stop_time"):
+        SupervisorConfig(stop_time=0).validate()
+    with pytest.raises(ValueError, match="stale_periods"):
+        SupervisorConfig(stale_periods=0).validate()
