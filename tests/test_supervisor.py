@@ -35,13 +35,14 @@ def make(arm_plant, **overrides):
 
 
 def tick(supervisor, context, t, **inputs):
-    """Set inputs, advance the context to time t, run the tick's update; return (qdot, status)."""
+    """Set inputs, run the tick at time t; return what the robot gets until the next tick
+    (qdot_safe) and the status, both after the tick's update."""
     for name, value in inputs.items():
         supervisor.GetInputPort(name).FixValue(context, value)
     context.SetTime(t)
+    context.SetDiscreteState(supervisor.EvalUniquePeriodicDiscreteUpdate(context).get_vector().value())
     qdot = supervisor.GetOutputPort("qdot_safe").Eval(context).copy()
     status = supervisor.GetOutputPort("status").Eval(context).copy()
-    context.SetDiscreteState(supervisor.EvalUniquePeriodicDiscreteUpdate(context).get_vector().value())
     return qdot, status
 
 
@@ -65,13 +66,16 @@ def test_passes_the_command_through_when_all_is_well(arm_plant):
     (9, {"qdot_command": np.full(7, np.nan)}),
 ])
 def test_each_rule_stops_the_robot(arm_plant, rule, inputs):
-    """The rule trips on its first violating tick, and the command sent is already the stop."""
+    """The rule trips on its first violating tick, and what the robot gets from that tick on
+    is already the stop (the last finite command scaled down by 1 - Ts/stop_time)."""
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     qdot, status = tick(supervisor, context, TS, **inputs)
     assert status[0] == 1 and status[1] == rule, ABORT_REASONS[int(status[1])]
     assert status[2] == pytest.approx(TS)
     assert np.all(np.isfinite(qdot))
+    if status[3] == 0:
+        np.testing.assert_allclose(qdot, 0.1 * (1 - TS / 0.3))
 
 
 def test_contact_lost_longer_than_the_limit_stops(arm_plant):
@@ -127,28 +131,39 @@ def test_joints_not_following_the_command_stop(arm_plant):
 
 
 def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
-    """After an abort the command falls linearly from its last value to zero in 0.3 s."""
+    """After an abort the command falls linearly, tick by tick, from its last value to zero
+    within 0.3 s, and stays there."""
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     _, status = tick(supervisor, context, TS, level1_min_singular_value=[0.0])
     assert status[1] == 1
-    for dt, fraction in ((0.0, 1.0), (0.15, 0.5), (0.3, 0.0), (1.0, 0.0)):
-        context.SetTime(TS + dt)
-        qdot = supervisor.GetOutputPort("qdot_safe").Eval(context)
-        np.testing.assert_allclose(qdot, 0.1 * fraction, atol=1e-12)
+    sent = []
+    for k in range(2, 30):
+        qdot, _ = tick(supervisor, context, k * TS, level1_min_singular_value=[0.04])
+        sent.append(qdot[0])
+    # tick at elapsed e sends 0.1·(1 - (e + Ts)/0.3): 0.0867, 0.08, ..., 0 from e = 0.28 s
+    np.testing.assert_allclose(sent[:3], [0.1 * (1 - 0.04 / 0.3), 0.1 * (1 - 0.06 / 0.3),
+                                          0.1 * (1 - 0.08 / 0.3)])
+    assert np.all(np.diff(sent) <= 1e-15)
+    np.testing.assert_allclose(sent[13:], 0.0, atol=1e-15)  # from e = 0.28 s on
 
 
 def test_overforce_retracts_along_the_tool_axis(arm_plant):
-    """Pressing too hard adds a retraction: Jn·q̇ points along -z of the tool, then stops."""
+    """Pressing too hard adds a retraction: Jn·q̇ points along -z of the tool (about 10 mm/s
+    at its peak), then everything stops."""
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
-    tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
+    _, status = tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
+    assert status[1] == 2 and status[3] == 1
     Jn = supervisor.GetInputPort("Jn").Eval(context).reshape(6, 7)
-    context.SetTime(TS + 0.5)  # command ramp over; retraction at its peak
-    twist = Jn @ supervisor.GetOutputPort("qdot_safe").Eval(context)
-    np.testing.assert_allclose(twist, [0, 0, -0.01, 0, 0, 0], atol=1e-9)
-    context.SetTime(TS + 1.5)
-    np.testing.assert_allclose(supervisor.GetOutputPort("qdot_safe").Eval(context), 0, atol=1e-12)
+    twists = {}
+    for k in range(2, 60):
+        qdot, _ = tick(supervisor, context, k * TS)
+        twists[k] = Jn @ qdot
+    peak = twists[26]  # elapsed 0.48 s: the command ramp is over, the retraction at its peak
+    np.testing.assert_allclose(peak[[0, 1, 3, 4, 5]], 0, atol=1e-12)
+    assert -0.0101 < peak[2] < -0.0099
+    np.testing.assert_allclose(twists[55], 0, atol=1e-12)  # after retract_time
 
 
 def test_abort_is_latched(arm_plant):

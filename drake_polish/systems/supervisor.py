@@ -102,12 +102,17 @@ class Supervisor(LeafSystem):
     Input ports: qdot_command (n), wrench (6, what the controller reads), arm_state (2n),
         Jn (6n, tool frame), level1_min_singular_value (1), engaged (1).
     Output ports: qdot_safe (n), status (4: aborted, reason code, t_abort, retracting).
-    The checks run on the inputs at each control tick (the command sent at the tick that
-    trips a rule is already the stop); the abort is latched in the state. After an abort
-    the output ramps down continuously in time (the servo reads it at the plant rate).
+
+    The rules are checked at each control tick, in the discrete update, on the inputs of that
+    tick. qdot_safe is computed from the command and the state only, so it costs nothing
+    between ticks: it passes the command through (a non-finite command is replaced by the
+    last finite one), or after an abort sends the stop held over the period: the command of
+    the abort tick scaled down linearly to zero within stop_time, plus, after excessive force,
+    a retraction along the tool's -z axis for retract_time. An abort found at tick k shapes
+    what the robot receives from tick k on, like the command computed at tick k.
     State: [aborted, reason, t_abort, retracting, q̇ at abort (n), last finite q̇ (n),
             not following since (s, NaN: following), no contact since (s, NaN: in contact),
-            stale count, previous wrench (6)].
+            stale count, previous wrench (6), stop factor, retraction q̇ (n)].
     """
 
     def __init__(self, config: SupervisorConfig, fz_ref: float, q_lower, q_upper, v_limit,
@@ -128,40 +133,47 @@ class Supervisor(LeafSystem):
         self._sigma_min = self.DeclareVectorInputPort("level1_min_singular_value", 1)
         self._engaged = self.DeclareVectorInputPort("engaged", 1)
         x0 = np.concatenate([np.zeros(4), np.zeros(n), np.zeros(n), [np.nan, np.nan, 0.0],
-                             np.full(6, np.nan)])
+                             np.full(6, np.nan), [1.0], np.zeros(n)])
         self._x = self.DeclareDiscreteState(x0)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareVectorOutputPort("qdot_safe", n, self._calc_qdot)
-        self.DeclareVectorOutputPort("status", STATUS_SIZE, self._calc_status)
+        self.DeclareVectorOutputPort(
+            "qdot_safe", n, self._calc_qdot,
+            {self.input_port_ticket(self._command.get_index()), self.xd_ticket()})
+        self.DeclareVectorOutputPort("status", STATUS_SIZE, self._calc_status,
+                                     {self.xd_ticket()})
 
     @property
     def config(self):
         return self._config
 
+    def _slices(self):
+        n = self._n
+        return (slice(4, 4 + n), slice(4 + n, 4 + 2 * n), 4 + 2 * n, 5 + 2 * n, 6 + 2 * n,
+                slice(7 + 2 * n, 13 + 2 * n), 13 + 2 * n, slice(14 + 2 * n, 14 + 3 * n))
+
     def _check(self, context, x):
-        """(reason code or 0, not-following time, no-contact time, stale count) at this tick."""
+        """(reason code or 0, not-following since, no-contact since, stale count)."""
         cfg = self._config
+        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, _, _ = self._slices()
         F = self._wrench.Eval(context)
         arm = self._state.Eval(context)
         q, v = arm[:self._n], arm[self._n:]
         engaged = self._engaged.Eval(context)[0] > 0
-        not_following, no_contact, stale = x[-9], x[-8], x[-7]
-        previous = x[-6:]
+        not_following, no_contact, stale = x[i_follow], x[i_contact], x[i_stale]
         counters = lambda: (not_following, no_contact, stale)  # noqa: E731
         if not np.all(np.isfinite(F)):
             return (7,) + counters()
-        stale = stale + 1 if np.array_equal(F, previous) else 0
+        stale = stale + 1 if np.array_equal(F, x[s_prev]) else 0
         t = context.get_time()
         # Since when (NaN: not now) the contact is missing / the joints are not following.
         if engaged and abs(F[2]) < cfg.contact_force:
             no_contact = t if np.isnan(no_contact) else no_contact
         else:
             no_contact = np.nan
-        command = self._command.Eval(context)
-        if not np.all(np.isfinite(command)):
+        if not np.all(np.isfinite(self._command.Eval(context))):
             return (9,) + counters()
-        # The command the servo follows is the one sent at the previous tick.
-        following_error = np.max(np.abs(v - x[4 + self._n:4 + 2 * self._n]))
+        # The servo is following the command sent over the last period.
+        following_error = np.max(np.abs(v - x[q_last]))
         if following_error > cfg.tracking_error_limit:
             not_following = t if np.isnan(not_following) else not_following
         else:
@@ -186,55 +198,49 @@ class Supervisor(LeafSystem):
             return (10,) + counters()
         return (0,) + counters()
 
-    def _decide(self, context):
-        """(next state, safe command, status) at this tick."""
-        cfg = self._config
-        x = context.get_discrete_state(self._x).get_value().copy()
-        n = self._n
-        t = context.get_time()
-        command = self._command.Eval(context)
-        F = self._wrench.Eval(context)
-        if not cfg.enabled:
-            return x, command, x[:4]
-        aborted = x[0] > 0
-        # Rules are checked at the control ticks (where the controller's command changes);
-        # between ticks the latched decision holds.
-        at_tick = abs(t / self._period - round(t / self._period)) < 1e-6
-        if not aborted and not at_tick:
-            return x, command, x[:4]
-        if not aborted:
-            reason, not_following, no_contact, stale = self._check(context, x)
-            x[-9], x[-8], x[-7] = not_following, no_contact, stale
-            if np.all(np.isfinite(F)):
-                x[-6:] = F
-            if np.all(np.isfinite(command)):
-                x[4 + n:4 + 2 * n] = command
-            if reason == 0:
-                return x, command, x[:4]
-            # Latch the abort: stop from the last finite command.
-            x[0], x[1], x[2] = 1.0, reason, t
-            x[3] = 1.0 if reason == 2 else 0.0
-            x[4:4 + n] = x[4 + n:4 + 2 * n]
-        elapsed = t - x[2]
-        ramp = max(0.0, 1.0 - elapsed / cfg.stop_time)
-        safe = ramp * x[4:4 + n]
-        if x[3] > 0 and elapsed < cfg.retract_time:
-            # Back off along the tool axis (-z of the tool frame), ramped in and out.
-            Jn = self._Jn.Eval(context).reshape(6, n)
-            shape = np.sin(np.pi * elapsed / cfg.retract_time)
-            twist = np.array([0, 0, -cfg.retract_speed * shape, 0, 0, 0])
-            if np.all(np.isfinite(Jn)):
-                safe = safe + np.linalg.pinv(Jn) @ twist
-        return x, safe, x[:4]
-
-    @timed
-    def _calc_qdot(self, context, output):
-        output.SetFromVector(self._decide(context)[1])
-
-    @timed
-    def _calc_status(self, context, output):
-        output.SetFromVector(self._decide(context)[2])
-
     @timed
     def _update(self, context, discrete_state):
-        discrete_state.set_value(self._x, self._decide(context)[0])
+        cfg = self._config
+        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, i_factor, s_retract = \
+            self._slices()
+        x = context.get_discrete_state(self._x).get_value().copy()
+        t = context.get_time()
+        command = self._command.Eval(context)
+        if cfg.enabled and x[0] == 0:
+            reason, x[i_follow], x[i_contact], x[i_stale] = self._check(context, x)
+            F = self._wrench.Eval(context)
+            if np.all(np.isfinite(F)):
+                x[s_prev] = F
+            if np.all(np.isfinite(command)):
+                x[q_last] = command
+            if reason:
+                # Latch the abort: stop from the last finite command.
+                x[0], x[1], x[2] = 1.0, reason, t
+                x[3] = 1.0 if reason == 2 else 0.0
+                x[q_abort] = x[q_last]
+        elif np.all(np.isfinite(command)):
+            x[q_last] = command
+        if x[0] > 0:
+            # The stop held over [t, t + Ts): zero by stop_time after the abort.
+            elapsed = t - x[2]
+            x[i_factor] = max(0.0, 1.0 - (elapsed + self._period) / cfg.stop_time)
+            x[s_retract] = 0.0
+            if x[3] > 0 and elapsed < cfg.retract_time:
+                Jn = self._Jn.Eval(context).reshape(6, self._n)
+                if np.all(np.isfinite(Jn)):
+                    shape = np.sin(np.pi * (elapsed + 0.5 * self._period) / cfg.retract_time)
+                    twist = np.array([0, 0, -cfg.retract_speed * shape, 0, 0, 0])
+                    x[s_retract] = np.linalg.pinv(Jn) @ twist
+        discrete_state.set_value(self._x, x)
+
+    def _calc_qdot(self, context, output):
+        q_abort, q_last, *_, i_factor, s_retract = self._slices()
+        x = context.get_discrete_state(self._x).get_value()
+        if x[0] > 0:
+            output.SetFromVector(x[i_factor] * x[q_abort] + x[s_retract])
+            return
+        command = self._command.Eval(context)
+        output.SetFromVector(command if np.all(np.isfinite(command)) else x[q_last])
+
+    def _calc_status(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._x).get_value()[:STATUS_SIZE])

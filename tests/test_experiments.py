@@ -1,0 +1,96 @@
+"""The paper's experiments at full length (Section 8.2 comparison; faults) and short
+Section 8.3 runs. These take a few minutes: they are the project's results, measured."""
+
+import pytest
+
+from drake_polish.cli import packaged_scenarios_dir
+from drake_polish.runner import run_polishing_scenario
+from drake_polish.scenario import load_polishing_scenario
+
+
+def run(name, tmp_path_factory, duration=None):
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / f"{name}.yaml")
+    out = tmp_path_factory.mktemp(name) / name
+    return run_polishing_scenario(scenario, out, duration=duration, recording=False,
+                                  progress_stream=None)
+
+
+@pytest.fixture(scope="session")
+def comparison(tmp_path_factory):
+    """Both Section 8.2 runs, 100 s each."""
+    return {law: run(f"comparison_{law}", tmp_path_factory) for law in ("fsg", "asg")}
+
+
+def phase(metrics, name):
+    return next(p for p in metrics["phases"] if p["name"] == name)
+
+
+def test_asg_keeps_contact_and_sliding_through_the_lifted_corner(comparison):
+    """ASG: full contact, no loss, and φz keeps crossing while the corner is held up."""
+    lifted = phase(comparison["asg"], "corner lifted")
+    assert lifted["contact_fraction"] == 1.0 and lifted["contact_losses"] == 0
+    assert lifted["sliding_fraction"] > 0.4
+    assert lifted["gain"]["max"] > comparison["asg"]["phases"][0]["gain"]["max"]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "Not reproduced: in this simulation FSG keeps contact (fraction 1.0, no losses) and "
+    "sliding (0.88 of samples) while the corner is lifted. The sheet under the tool "
+    "(371-584 N/m) yields at most 7.5 mm/s along the circle, below FSG's switching "
+    "authority W_z*u+ = 8.4 mm/s (peak tool acceleration 0.041 of 0.056 m/s^2); see README"))
+def test_fsg_loses_the_sliding_mode_and_contact_when_the_corner_is_lifted(comparison):
+    """The paper (Fig. 6): FSG loses the sliding mode in the lifted phase and then contact."""
+    lifted = phase(comparison["fsg"], "corner lifted")
+    assert lifted["sliding_fraction"] < 0.5
+    assert comparison["fsg"]["contact_losses"] > 0
+
+
+def test_asg_figures_reach_the_targets(comparison):
+    """ASG over the contact phase: contact 1.0, force RMS <= 1.5 N, tilt RMS <= 1 deg,
+    XY RMS <= 2 mm (Section 8 figures to reach; timing figures are reported, not tested)."""
+    asg = comparison["asg"]
+    assert asg["status"] == "completed"
+    assert asg["contact_fraction"] == 1.0
+    assert asg["force_rms_error_N"] <= 1.5
+    assert asg["tilt_rms_deg"] <= 1.0
+    assert asg["xy_rms_mm"] <= 2.0
+
+
+def test_xy_tracking_follows_the_circle(comparison):
+    """Level 2 keeps the tool on the 80 mm circle within a few millimetres in every phase."""
+    for metrics in comparison.values():
+        for p in metrics["phases"]:
+            assert p["xy_rms_mm"] < 3.0, (metrics["scenario"], p["name"])
+
+
+def test_fsg_gain_is_fixed_and_asg_gain_adapts(comparison):
+    """FSG's u_z⁺ stays 0.0084 m/s; ASG's moves (down in sliding, up when needed)."""
+    fsg, asg = comparison["fsg"]["gain"], comparison["asg"]["gain"]
+    assert fsg["min"] == fsg["max"] == pytest.approx(0.0084)
+    assert asg["max"] > 0.0084 > asg["min"]
+
+
+def test_tool_stays_perpendicular_on_the_tilting_plate(tmp_path_factory):
+    """Reorientation, first 22 s (the plate tilts to 30 deg about x): tilt stays below 5 deg."""
+    metrics = run("reorientation", tmp_path_factory, duration=22.0)
+    assert metrics["status"] == "completed"
+    assert metrics["contact_fraction"] == 1.0
+    assert metrics["tilt_max_deg"] < 5.0
+    assert metrics["tilt_rms_deg"] < 1.5
+
+
+def test_asg_rides_through_the_faults(tmp_path_factory):
+    """faults_ride_through (noise, bias, drift, dropouts, delay, stiffness steps, a jump of
+    the plate): the run completes without a supervisor stop and keeps contact > 95 %."""
+    metrics = run("faults_ride_through", tmp_path_factory)
+    assert metrics["status"] == "completed", metrics["reason"]
+    assert metrics["contact_fraction"] > 0.95
+
+
+def test_supervisor_stops_the_robot_when_the_plate_jumps(tmp_path_factory):
+    """faults_stop: the plate jumps 12 mm into the tool at 10 s; the supervisor aborts on the
+    force, ramps the command down and retracts."""
+    metrics = run("faults_stop", tmp_path_factory)
+    assert metrics["status"] == "aborted"
+    assert "normal force beyond its limit" in metrics["reason"]
+    assert 10.0 <= metrics["t_abort"] < 10.2

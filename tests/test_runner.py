@@ -1,0 +1,143 @@
+"""Closed-loop runs through the runner: what a results folder holds, determinism, aborts."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_polish.cli import packaged_scenarios_dir
+from drake_polish.recording import animation_tracks, recording_commands
+from drake_polish.runner import run_polishing_scenario
+from drake_polish.scenario import load_polishing_scenario
+
+METRIC_KEYS = ["force_rms_error_N", "force_max_abs_error_N", "contact_fraction",
+               "contact_losses", "sliding_fraction", "tilt_rms_deg", "tilt_max_deg",
+               "xy_rms_mm", "gain", "controller_tick_us_median", "real_time_factor", "status",
+               "reason", "phases"]
+WALL_CLOCK_KEYS = {"controller_tick_us_median", "real_time_factor"}
+
+
+def shipped(name):
+    return load_polishing_scenario(packaged_scenarios_dir() / f"{name}.yaml")
+
+
+@pytest.fixture(scope="module")
+def short_asg_run(tmp_path_factory):
+    """The ASG comparison's first 6 s (approach, engagement, the start of the circle)."""
+    out = tmp_path_factory.mktemp("runs") / "asg"
+    scenario = shipped("comparison_asg")
+    scenario.phases[0].t1 = 6.0
+    metrics = run_polishing_scenario(scenario, out, duration=6.0, recording=True,
+                                     graphviz=True, progress_stream=None)
+    return out, metrics
+
+
+def test_results_folder_holds_every_output(short_asg_run):
+    """metrics.json (every key), log.npz, the four plots, recording.html, diagram.dot."""
+    out, metrics = short_asg_run
+    on_disk = json.loads((out / "metrics.json").read_text())
+    for key in METRIC_KEYS:
+        assert key in on_disk, key
+    assert set(on_disk["gain"]) == {"min", "max", "final"}
+    for key in METRIC_KEYS[:8]:
+        assert key in on_disk["phases"][0], key
+    for name in ("constraints", "force", "pose", "path"):
+        assert (out / "plots" / f"{name}.png").stat().st_size > 10_000
+    assert (out / "diagram.dot").read_text().startswith("digraph")
+    assert on_disk["status"] == "completed" and on_disk["reason"] == ""
+    assert not list(out.parent.glob(".asg.*"))  # the temporary folder was renamed
+
+
+def test_log_has_every_signal_of_the_figures(short_asg_run):
+    """log.npz: φ, σ, gain, F, p, p_ref, q and q̇c, contact, plate pose and support."""
+    out, _ = short_asg_run
+    log = np.load(out / "log.npz")
+    n = log["time"].size
+    assert n == 301  # 6 s at 20 ms, both ends
+    shapes = {"phi": 3, "sigma": 3, "switching_gain": 3, "wrench": 6, "pose": 6,
+              "pose_ref": 6, "arm_state": 14, "qdot_command": 7, "truth": 16,
+              "support_state": 11, "supervisor_status": 4}
+    for name, rows in shapes.items():
+        assert log[name].shape == (rows, n), name
+
+
+def test_closed_loop_converges_to_the_reference_force(short_asg_run):
+    """After engagement the filtered Fz holds -15 N (RMS error < 1 N, never off contact)."""
+    _, metrics = short_asg_run
+    assert metrics["t_engaged"] < 4.0
+    assert metrics["contact_fraction"] == 1.0
+    assert metrics["force_rms_error_N"] < 1.0
+    assert metrics["tilt_max_deg"] < 2.0
+
+
+def test_recording_is_self_contained_and_shows_the_robot_moving(short_asg_run):
+    """recording.html loads nothing from the network and animates the arm and the tool."""
+    out, _ = short_asg_run
+    html = (out / "recording.html").read_text()
+    assert "<script src=" not in html and "<link " not in html
+    commands = recording_commands(html)
+    assert any(c.get("type") == "set_object" and "plate" in c.get("path", "")
+               for c in commands)
+    assert any("reference_path" in c.get("path", "") for c in commands)
+    tracks = animation_tracks(html)
+    for body in ("sawyer/right_l6", "polishing_tool/tool", "ft_sensor/ft_sensor"):
+        path = next(p for p in tracks if p.endswith(body))
+        positions = np.array([v for _, v in tracks[path][".position"]])
+        assert len(positions) > 100
+        assert np.ptp(positions[:, 2]) > 0.005  # it came down to the plate
+
+
+def _short(seed=7, duration=4.0, **faults):
+    scenario = shipped("comparison_asg")
+    scenario.seed = seed
+    scenario.phases = []
+    for key, value in faults.items():
+        setattr(scenario.faults, key, value)
+    return scenario, duration
+
+
+def test_same_seed_gives_the_same_metrics(tmp_path):
+    """Two runs with one seed agree on every metric but the wall-clock ones."""
+    results = []
+    for i in range(2):
+        scenario, duration = _short(seed=7)
+        metrics = run_polishing_scenario(scenario, tmp_path / f"run{i}", duration=duration,
+                                         recording=False, progress_stream=None)
+        results.append({k: v for k, v in metrics.items() if k not in WALL_CLOCK_KEYS})
+    assert results[0] == results[1]
+    logs = [np.load(tmp_path / f"run{i}" / "log.npz") for i in range(2)]
+    np.testing.assert_array_equal(logs[0]["wrench"], logs[1]["wrench"])
+    scenario, duration = _short(seed=8)
+    other = run_polishing_scenario(scenario, tmp_path / "other", duration=duration,
+                                   recording=False, progress_stream=None)
+    assert other["force_rms_error_N"] != results[0]["force_rms_error_N"]
+
+
+def test_an_aborted_run_writes_everything_up_to_the_abort(tmp_path):
+    """A broken sensor cable at 3.5 s: status aborted, reason and t_abort, every output written,
+    logs through the safe stop, and the command brought to zero."""
+    scenario, _ = _short(nonfinite_from=3.5)
+    out = tmp_path / "aborted"
+    metrics = run_polishing_scenario(scenario, out, duration=10.0, recording=True,
+                                     progress_stream=None)
+    assert metrics["status"] == "aborted"
+    assert "non-finite sensor value" in metrics["reason"]
+    assert metrics["t_abort"] == pytest.approx(3.5, abs=0.021)
+    for name in ("metrics.json", "log.npz", "recording.html", "plots/constraints.png"):
+        assert (out / name).exists(), name
+    log = np.load(out / "log.npz")
+    t = log["time"]
+    assert t[-1] == pytest.approx(metrics["t_abort"] + scenario.supervisor.stop_duration + 0.2,
+                                  abs=0.03)
+    after = t > metrics["t_abort"] + scenario.supervisor.stop_time + 0.02
+    assert np.abs(log["qdot_sent"][:, after]).max() < 1e-9
+
+
+def test_the_printed_level1_sign_diverges_with_this_sensor(tmp_path):
+    """With eq. (27) as printed (sign +1) and drake_polish's sensor convention the force runs
+    away from Fz,ref instead of converging (so the sign flip is needed, not cosmetic)."""
+    scenario, _ = _short()
+    scenario.controller.level1.constraint_gradient_sign = 1.0
+    metrics = run_polishing_scenario(scenario, tmp_path / "wrong_sign", duration=6.0,
+                                     recording=False, progress_stream=None)
+    assert metrics["status"] == "aborted" or metrics["force_rms_error_N"] > 5.0
