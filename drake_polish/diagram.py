@@ -158,8 +158,7 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     truth = builder.AddNamedSystem("ground_truth", GroundTruth(
         plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL)))
     builder.Connect(station.GetOutputPort("body_poses"), truth.GetInputPort("body_poses"))
-    builder.Connect(station.GetOutputPort("contact_results"),
-                    truth.GetInputPort("contact_results"))
+    builder.Connect(station.GetOutputPort("wrench_true"), truth.GetInputPort("wrench_true"))
 
     loggers = {}
     systems = {s.get_name(): s for s in (force_filter, level1, adapter, kinematics, reference,

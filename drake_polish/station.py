@@ -103,6 +103,7 @@ class StationConfig:
     """
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
         time_step=0.002, discrete_contact_approximation="lagged",
+        use_sampled_output_ports=False,
         contact_model="hydroelastic_with_fallback"))
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
     servo: JointServoConfig = dataclasses.field(default_factory=JointServoConfig)

@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.constraints import constraint_sigma, modified_constraint
 from drake_polish.core.levels import LEVEL1_JN_ROWS, sliding_mode_force_task
+from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
@@ -83,6 +84,8 @@ class SlidingModeForceTask(LeafSystem):
         self._state_index = self.DeclareDiscreteState(np.array([0, 0, 0, 0.0, engaged0]))
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
         tickets_phi = {self.input_port_ticket(self._wrench_port.get_index()), self.xd_ticket()}
+        self._constraints = DeclareCachedValue(self, "sigma, phi, engaged",
+                                               self._compute_constraints, tickets_phi)
         self.DeclareVectorOutputPort("A", 3 * num_joints, self._calc_A,
                                      {self.input_port_ticket(self._Jn_port.get_index())})
         self.DeclareVectorOutputPort("b", 3, self._calc_b, {self.all_input_ports_ticket(),
@@ -96,6 +99,10 @@ class SlidingModeForceTask(LeafSystem):
         return self._config
 
     def _sigma_phi_engaged(self, context):
+        """(σ, φ, engaged) at this context (cached)."""
+        return self._constraints(context)
+
+    def _compute_constraints(self, context):
         cfg = self._config
         F = self._wrench_port.Eval(context)
         x = context.get_discrete_state(self._state_index).get_value()

@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.switching_gains import SwitchingGainConfig, make_gain_law
+from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
@@ -35,6 +36,9 @@ class SwitchingGainAdapter(LeafSystem):
         self._phi_port = self.DeclareVectorInputPort("phi", num_constraints)
         self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._cached_step = DeclareCachedValue(
+            self, "law step", self._compute_step,
+            {self.all_input_ports_ticket(), self.xd_ticket()})
         self.DeclareVectorOutputPort("switching_gain", num_constraints, self._calc_gain,
                                      {self.all_input_ports_ticket(), self.xd_ticket()})
         self.DeclareVectorOutputPort("adapted", c, self._calc_adapted,
@@ -45,6 +49,10 @@ class SwitchingGainAdapter(LeafSystem):
         return self._law
 
     def _step(self, context):
+        """(next state, w) at this tick (cached)."""
+        return self._cached_step(context)
+
+    def _compute_step(self, context):
         x = context.get_discrete_state(self._state_index).get_value()
         w_held, law_state = x[:self._channels], x[self._channels:]
         if self._enabled_port.Eval(context)[0] <= 0:

@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.angles import wrap_angle
 from drake_polish.core.levels import POSE_AXES, axes_to_rows, tracking_task
+from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
@@ -62,6 +63,10 @@ class TrackingTask(LeafSystem):
         self._ref_port = self.DeclareVectorInputPort("pose_ref", 6)
         self._state_index = self.DeclareDiscreteState(np.zeros(12 + 6 * num_joints + 1))
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
+        self._cached_derivatives = DeclareCachedValue(
+            self, "p_ref, derivatives, J, Jdot", self._compute_derivatives,
+            {self.input_port_ticket(self._ref_port.get_index()),
+             self.input_port_ticket(self._J_port.get_index()), self.xd_ticket()})
         m = len(self._rows)
         self.DeclareVectorOutputPort("A", m * num_joints, self._calc_A,
                                      {self.input_port_ticket(self._J_port.get_index())})
@@ -73,7 +78,10 @@ class TrackingTask(LeafSystem):
         return len(self._rows)
 
     def _derivatives(self, context):
-        """(p_ref, ṗ_ref, p̈_ref, J, J̇) at this tick."""
+        """(p_ref, ṗ_ref, p̈_ref, J, J̇) at this tick (cached)."""
+        return self._cached_derivatives(context)
+
+    def _compute_derivatives(self, context):
         Ts = self._config.period
         x = context.get_discrete_state(self._state_index).get_value()
         p_ref = self._ref_port.Eval(context)
