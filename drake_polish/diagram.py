@@ -72,6 +72,77 @@ def _with_period(config, period):
     return dataclasses.replace(config, period=period)
 
 
+@dataclasses.dataclass
+class PolishingController:
+    """Handles to a controller added by AddPolishingController."""
+    systems: Dict[str, object]
+    command: object
+    start_pose: np.ndarray
+    arm_plant: object
+
+
+def AddPolishingController(builder: DiagramBuilder, ctrl, reference_config, q_initial,
+                           wrench_port, arm_state_port, arm_plant=None,
+                           timer: Optional[TickTimer] = None) -> PolishingController:
+    """Adds the paper's controller (Fig. 1) to `builder`, for use in any Drake diagram.
+
+    Levels 1-3, the switching-gain adapter, the reference path, the task-priority solver
+    and the velocity integrator, all on the period ctrl.period (ControllerConfig).
+
+    Args:
+        wrench_port: the wrench the controller reads (6, filtered, ForceTorqueSensor's
+            convention: the environment's wrench on the tool, in the tool frame, at the TCP).
+        arm_state_port: the measured arm state [q; q̇] (14).
+        arm_plant: the arm model for the kinematics (default: MakeArmPlant()).
+        q_initial: where the arm starts (the reference path starts at its tool pose).
+
+    Returns:
+        The systems by name and `command`, the joint velocity command q̇c (7).
+    """
+    Ts = ctrl.period
+    arm_plant = MakeArmPlant() if arm_plant is None else arm_plant
+    kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
+        arm_plant, TCP_FRAME, BASE_FRAME, timer))
+    builder.Connect(arm_state_port, kinematics.get_input_port())
+
+    level1 = builder.AddNamedSystem("level1_sliding_mode", SlidingModeForceTask(
+        _with_period(ctrl.level1, Ts), timer=timer))
+    adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
+        ctrl.switching_gain, Ts, timer=timer))
+    builder.Connect(wrench_port, level1.GetInputPort("wrench"))
+    builder.Connect(kinematics.GetOutputPort("Jn"), level1.GetInputPort("Jn"))
+    builder.Connect(arm_state_port, level1.GetInputPort("arm_state"))
+    builder.Connect(adapter.GetOutputPort("switching_gain"), level1.GetInputPort("switching_gain"))
+    builder.Connect(level1.GetOutputPort("phi"), adapter.GetInputPort("phi"))
+    builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
+
+    start_pose = kinematics.evaluate(q_initial)[0]
+    reference = builder.AddNamedSystem("reference_path", ReferencePath(
+        reference_config, start_pose, Ts))
+    builder.Connect(level1.GetOutputPort("engaged"), reference.GetInputPort("engaged"))
+    level2 = builder.AddNamedSystem("level2_tracking", TrackingTask(
+        _with_period(ctrl.level2, Ts), timer=timer))
+    builder.Connect(kinematics.GetOutputPort("pose"), level2.GetInputPort("pose"))
+    builder.Connect(kinematics.GetOutputPort("J"), level2.GetInputPort("J"))
+    builder.Connect(arm_state_port, level2.GetInputPort("arm_state"))
+    builder.Connect(reference.GetOutputPort("pose_ref"), level2.GetInputPort("pose_ref"))
+
+    level3 = builder.AddNamedSystem("level3_home", HomeConfigurationTask(ctrl.level3, timer))
+    builder.Connect(arm_state_port, level3.GetInputPort("arm_state"))
+
+    solver = builder.AddNamedSystem("task_priority_solver", TaskPrioritySolver(
+        [3, level2.num_rows, 7], 7, ctrl.rcond, timer))
+    for i, task in enumerate((level1, level2, level3), start=1):
+        builder.Connect(task.GetOutputPort("A"), solver.GetInputPort(f"A_{i}"))
+        builder.Connect(task.GetOutputPort("b"), solver.GetInputPort(f"b_{i}"))
+    integrator = builder.AddNamedSystem("velocity_integrator", VelocityCommandIntegrator(
+        Ts, 7, timer=timer))
+    builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
+    systems = {s.get_name(): s for s in (kinematics, level1, adapter, reference, level2,
+                                         level3, solver, integrator)}
+    return PolishingController(systems, integrator.get_output_port(), start_pose, arm_plant)
+
+
 def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
                          timer: Optional[TickTimer] = None) -> PolishingDiagram:
     """Builds the experiment of `scenario` (see the module docstring). Systems are named."""
@@ -98,47 +169,17 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
         builder.Connect(noise.get_output_port(), sensor_faults.GetInputPort("noise"))
         wrench_seen = sensor_faults.GetOutputPort("wrench_seen")
 
-    arm_plant = MakeArmPlant()
-    kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
-        arm_plant, TCP_FRAME, BASE_FRAME, timer))
     arm_state = station.GetOutputPort("arm_state")
-    builder.Connect(arm_state, kinematics.get_input_port())
+    controller = AddPolishingController(builder, ctrl, scenario.reference,
+                                        scenario.station.q_initial, wrench_seen, arm_state,
+                                        timer=timer)
+    arm_plant = controller.arm_plant
+    kinematics = controller.systems["tool_kinematics"]
+    level1 = controller.systems["level1_sliding_mode"]
+    solver = controller.systems["task_priority_solver"]
+    start_pose = controller.start_pose
 
-    level1 = builder.AddNamedSystem("level1_sliding_mode", SlidingModeForceTask(
-        _with_period(ctrl.level1, Ts), timer=timer))
-    adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
-        ctrl.switching_gain, Ts, timer=timer))
-    builder.Connect(wrench_seen, level1.GetInputPort("wrench"))
-    builder.Connect(kinematics.GetOutputPort("Jn"), level1.GetInputPort("Jn"))
-    builder.Connect(arm_state, level1.GetInputPort("arm_state"))
-    builder.Connect(adapter.GetOutputPort("switching_gain"), level1.GetInputPort("switching_gain"))
-    builder.Connect(level1.GetOutputPort("phi"), adapter.GetInputPort("phi"))
-    builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
-
-    start_pose = kinematics.evaluate(scenario.station.q_initial)[0]
-    reference = builder.AddNamedSystem("reference_path", ReferencePath(
-        scenario.reference, start_pose, Ts))
-    builder.Connect(level1.GetOutputPort("engaged"), reference.GetInputPort("engaged"))
-    level2 = builder.AddNamedSystem("level2_tracking", TrackingTask(
-        _with_period(ctrl.level2, Ts), timer=timer))
-    builder.Connect(kinematics.GetOutputPort("pose"), level2.GetInputPort("pose"))
-    builder.Connect(kinematics.GetOutputPort("J"), level2.GetInputPort("J"))
-    builder.Connect(arm_state, level2.GetInputPort("arm_state"))
-    builder.Connect(reference.GetOutputPort("pose_ref"), level2.GetInputPort("pose_ref"))
-
-    level3 = builder.AddNamedSystem("level3_home", HomeConfigurationTask(ctrl.level3, timer))
-    builder.Connect(arm_state, level3.GetInputPort("arm_state"))
-
-    solver = builder.AddNamedSystem("task_priority_solver", TaskPrioritySolver(
-        [3, level2.num_rows, 7], 7, ctrl.rcond, timer))
-    for i, task in enumerate((level1, level2, level3), start=1):
-        builder.Connect(task.GetOutputPort("A"), solver.GetInputPort(f"A_{i}"))
-        builder.Connect(task.GetOutputPort("b"), solver.GetInputPort(f"b_{i}"))
-    integrator = builder.AddNamedSystem("velocity_integrator", VelocityCommandIntegrator(
-        Ts, 7, timer=timer))
-    builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
-
-    command = integrator.get_output_port()
+    command = controller.command
     delay = _communication_delay(int(faults.communication_delay_samples), Ts)
     if delay is not None:
         builder.AddSystem(delay)
@@ -161,8 +202,7 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     builder.Connect(station.GetOutputPort("wrench_true"), truth.GetInputPort("wrench_true"))
 
     loggers = {}
-    systems = {s.get_name(): s for s in (force_filter, level1, adapter, kinematics, reference,
-                                         level2, integrator, solver, truth)}
+    systems = dict(controller.systems, force_filter=force_filter, ground_truth=truth)
     for name, (system_name, port_name) in LOGGED_SIGNALS.items():
         loggers[name] = LogVectorOutput(systems[system_name].GetOutputPort(port_name),
                                         builder, Ts)
@@ -178,7 +218,8 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     diagram.set_name("polishing")
     X_W_base = plant.GetFrameByName(BASE_FRAME).CalcPoseInWorld(plant.CreateDefaultContext())
     if meshcat is not None:
-        _draw_reference(meshcat, scenario, reference.center, start_pose, X_W_base)
+        _draw_reference(meshcat, scenario, controller.systems["reference_path"].center,
+                        start_pose, X_W_base)
     return PolishingDiagram(diagram, station, loggers, timer, start_pose, X_W_base, supervisor)
 
 

@@ -11,7 +11,6 @@ folder named DIR is always complete; a run that fails part-way still writes ever
 to that point, with "status": "aborted" and the reason.
 """
 
-import dataclasses
 import json
 import math
 import shutil
@@ -23,7 +22,7 @@ from typing import Optional
 
 import numpy as np
 from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.metrics import compute_metrics
@@ -91,6 +90,7 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     duration = scenario.duration if duration is None else duration
     built = MakePolishingDiagram(scenario, meshcat)
     simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
     built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
     status, reason = "completed", ""

@@ -10,10 +10,11 @@ import dataclasses
 import math
 import typing
 from pathlib import Path
-from typing import List, Optional
+from typing import List
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
 
 from drake_polish.core.switching_gains import SwitchingGainConfig
 from drake_polish.station import StationConfig
@@ -80,6 +81,8 @@ class PolishingScenario:
         supervisor: the safety supervisor's thresholds.
         faults: faults injected on purpose (sensor, communication).
         recording_fps: frames per second of the Meshcat recording.
+        simulator: Drake's SimulatorConfig (the plant is discrete, so its integrator settings
+            do not matter; target_realtime_rate > 0 paces a run for live viewing).
     """
     kind: str = "polishing"
     name: str = "polishing"
@@ -93,6 +96,7 @@ class PolishingScenario:
     supervisor: SupervisorConfig = dataclasses.field(default_factory=SupervisorConfig)
     faults: FaultsConfig = dataclasses.field(default_factory=FaultsConfig)
     recording_fps: float = 20.0
+    simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
 
 
 SCENARIO_KINDS = ("polishing", "dc_motor")

@@ -1,7 +1,6 @@
 """Unit tests of drake_polish.core.dh: GetDHParameters and GetRobotJacobian (Section 7)."""
 
 import numpy as np
-import pytest
 
 from drake_polish.core.angles import (
     paper_angles_from_rotation,

@@ -22,22 +22,12 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay,
-                                        TrajectorySource, ZeroOrderHold)
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_polish.diagram import _communication_delay, MakePolishingDiagram
+from drake_polish.diagram import AddPolishingController, MakePolishingDiagram, _communication_delay
 from drake_polish.scenario import PolishingScenario
-from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant
 from drake_polish.systems.force_filter import ForceSensorFilter
-from drake_polish.systems.home_task import HomeConfigurationTask
-from drake_polish.systems.kinematics import ToolKinematics
-from drake_polish.systems.reference import ReferencePath
-from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
-from drake_polish.systems.switching_gain_adapter import SwitchingGainAdapter
-from drake_polish.systems.task_priority_solver import TaskPrioritySolver
-from drake_polish.systems.tracking_task import TrackingTask
-from drake_polish.systems.velocity_integrator import VelocityCommandIntegrator
 
 H = 0.002   # plant step
 TS = 0.02   # control period
@@ -82,40 +72,10 @@ def make_controller_chain(scn, wrench_before, wrench_after, step_time, extra_hol
     force_filter = builder.AddNamedSystem("force_filter", ForceSensorFilter(
         dataclasses.replace(ctrl.sensor_filter, time_step=h)))
     builder.Connect(wrench.get_output_port(), force_filter.get_input_port())
-    kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
-        MakeArmPlant(), TCP_FRAME, BASE_FRAME))
-    builder.Connect(arm_state, kinematics.get_input_port())
-    level1 = builder.AddNamedSystem("level1_sliding_mode", SlidingModeForceTask(
-        dataclasses.replace(ctrl.level1, period=Ts)))
-    adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
-        ctrl.switching_gain, Ts))
-    builder.Connect(force_filter.get_output_port(), level1.GetInputPort("wrench"))
-    builder.Connect(kinematics.GetOutputPort("Jn"), level1.GetInputPort("Jn"))
-    builder.Connect(arm_state, level1.GetInputPort("arm_state"))
-    builder.Connect(adapter.GetOutputPort("switching_gain"),
-                    level1.GetInputPort("switching_gain"))
-    builder.Connect(level1.GetOutputPort("phi"), adapter.GetInputPort("phi"))
-    builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
-    start_pose = kinematics.evaluate(scn.station.q_initial)[0]
-    reference = builder.AddNamedSystem("reference_path", ReferencePath(
-        scn.reference, start_pose, Ts))
-    builder.Connect(level1.GetOutputPort("engaged"), reference.GetInputPort("engaged"))
-    level2 = builder.AddNamedSystem("level2_tracking", TrackingTask(
-        dataclasses.replace(ctrl.level2, period=Ts)))
-    builder.Connect(kinematics.GetOutputPort("pose"), level2.GetInputPort("pose"))
-    builder.Connect(kinematics.GetOutputPort("J"), level2.GetInputPort("J"))
-    builder.Connect(arm_state, level2.GetInputPort("arm_state"))
-    builder.Connect(reference.GetOutputPort("pose_ref"), level2.GetInputPort("pose_ref"))
-    level3 = builder.AddNamedSystem("level3_home", HomeConfigurationTask(ctrl.level3))
-    builder.Connect(arm_state, level3.GetInputPort("arm_state"))
-    solver = builder.AddNamedSystem("task_priority_solver", TaskPrioritySolver(
-        [3, level2.num_rows, 7], 7, ctrl.rcond))
-    for i, task in enumerate((level1, level2, level3), start=1):
-        builder.Connect(task.GetOutputPort("A"), solver.GetInputPort(f"A_{i}"))
-        builder.Connect(task.GetOutputPort("b"), solver.GetInputPort(f"b_{i}"))
-    integrator = builder.AddNamedSystem("velocity_integrator", VelocityCommandIntegrator(Ts, 7))
-    builder.Connect(solver.GetOutputPort("qddot_command"), integrator.get_input_port())
-    command = integrator.get_output_port()
+    # The controller exactly as MakePolishingDiagram adds it.
+    controller = AddPolishingController(builder, ctrl, scn.reference, scn.station.q_initial,
+                                        force_filter.get_output_port(), arm_state)
+    command = controller.command
     delay = _communication_delay(int(scn.faults.communication_delay_samples), Ts)  # diagram.py's
     if delay is not None:
         builder.AddSystem(delay)

@@ -2,12 +2,11 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from drake_polish.cli import main, packaged_scenarios_dir
-from drake_polish.scenario import (ScenarioError, load_polishing_scenario, scenario_kind,
+from drake_polish.scenario import (load_polishing_scenario, scenario_kind,
                                    validate_polishing_scenario)
 
 SHIPPED = sorted(packaged_scenarios_dir().glob("*.yaml"))

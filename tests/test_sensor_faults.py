@@ -4,8 +4,6 @@ import numpy as np
 import pytest
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.scenario import PolishingScenario

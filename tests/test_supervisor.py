@@ -7,7 +7,7 @@ from drake_polish.diagram import _make_supervisor
 from drake_polish.scenario import PolishingScenario
 from drake_polish.station import MakeArmPlant
 from drake_polish.core.dh import SAWYER_Q0
-from drake_polish.systems.supervisor import ABORT_REASONS, Supervisor, SupervisorConfig
+from drake_polish.systems.supervisor import ABORT_REASONS, SupervisorConfig
 
 TS = 0.02
 PRESS = np.array([0.1, -0.1, -15.0, 0.01, -0.01, 0.0])

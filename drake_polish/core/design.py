@@ -559,7 +559,7 @@ def design_table(design: Design) -> str:
          f"{d.k3p_exact:.4g}, {d.k3v_exact:.4g}", f"{d.k3p:g}, {d.k3v:g}",
          f"{fk},3 = {d.f_kc3:.4g} = f_SM/{d.f_sm_hz / d.f_kc3:.3g}"),
     ]
-    lines = [f"Control design, Section 6.2 (Table 1) of the paper; units s, Hz, 1/s, 1/s^2.",
+    lines = ["Control design, Section 6.2 (Table 1) of the paper; units s, Hz, 1/s, 1/s^2.",
              f"Pole convention: {_CONVENTION_LABELS[d.convention]}; "
              f"poles (rad/s): 1/Kc = {d.pole1:.4g}, level 2 = {d.pole2:.4g}, "
              f"level 3 = {d.pole3:.4g}."]

@@ -5,7 +5,7 @@ from typing import Sequence
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.core.task_priority import DEFAULT_RCOND, pinv_svd, prioritized_solve
+from drake_polish.core.task_priority import DEFAULT_RCOND, prioritized_solve
 from drake_polish.systems.timing import timed
 
 
