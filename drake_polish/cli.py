@@ -9,6 +9,7 @@ Bad input gets one line on stderr and exit status 2.
 
 import argparse
 import json
+import os
 import sys
 from importlib import resources
 from pathlib import Path
@@ -144,10 +145,6 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Parser(argparse.ArgumentParser):
-    pass
-
-
 def main(argv=None) -> int:
     parser = make_parser()
     try:
@@ -162,6 +159,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("drake-polish: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (e.g. `| head`): not an error of ours.
+        sys.stdout = open(os.devnull, "w")
+        return 0
 
 
 if __name__ == "__main__":
