@@ -22,12 +22,12 @@ order of the real Sawyer's series-elastic chain, 1e3-1e4 N/m); `tool_stiffness_r
 computes it.
 
 Contact: hydroelastic, the plate a compliant box and the tool a rigid box; discrete step
-2 ms with the "lagged" approximation (SAP-based). Measured in a static 14 N press on this
-cell: lagged, similar and sap cost the same (about 270 µs per step, within the machine's
-noise) and read the same normal force, but sap leaves a 0.38 N tangential residual where
-lagged and similar leave 0.23 N (the tool is 5 mrad off perpendicular, so about 0.07 N
-is geometric); lagged is Drake's default. Rejected: the plate as a compliant half-space
-(16 contact polygons instead of 40-55, 2.5x cheaper) crashes Drake's broad phase in
+2 ms with the "lagged" approximation (SAP-based). Measured on the station alone in a static
+14 N press (53 contact polygons): lagged, similar and sap cost the same within the
+machine's noise (475-500 µs per step) and read the same normal force (14.08 N), but sap
+leaves a 1.2 N tangential force where lagged and similar leave 0.52 N (its regularized
+friction creeps); lagged is Drake's default. Rejected: the plate as a compliant half-space
+(16 contact polygons instead of 40-55, about 2.5x cheaper) crashes Drake's broad phase in
 GeometryState::FinalizePoseUpdate once the half-space's body moves (segfaults seen 6-55 s
 into runs).
 
