@@ -11,7 +11,6 @@ import argparse
 import json
 import os
 import sys
-from importlib import resources
 from pathlib import Path
 
 COMPARISON = ("comparison_fsg", "comparison_asg")
@@ -22,7 +21,8 @@ class UsageError(Exception):
 
 
 def packaged_scenarios_dir() -> Path:
-    return Path(str(resources.files("drake_polish.diagrams")))
+    from drake_polish.model_paths import scenarios_dir
+    return scenarios_dir()
 
 
 def resolve_scenario(name: str) -> Path:
