@@ -9,6 +9,7 @@ Bad input gets one line on stderr and exit status 2.
 
 import argparse
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -42,15 +43,11 @@ def _run_one(path: Path, out_dir: Path, args):
     kind = scenario_kind(path)
     if kind == "dc_motor":
         from drake_polish.dc_motor_study import load_dc_motor_scenario, run_dc_motor_scenario
-        from drake_polish.runner import finish_output, prepare_output
+        from drake_polish.runner import results_folder
         scenario = load_dc_motor_scenario(path)
         print(f"{path} -> {out_dir}", file=sys.stderr)
-        tmp = prepare_output(out_dir, args.force)
-        try:
-            metrics = run_dc_motor_scenario(scenario, tmp)
-        finally:
-            finish_output(tmp, out_dir)
-        return metrics
+        with results_folder(out_dir, args.force) as tmp:
+            return run_dc_motor_scenario(scenario, tmp)
     from drake_polish.runner import run_polishing_scenario
     scenario = load_polishing_scenario(path)
     print(f"{path} -> {out_dir}", file=sys.stderr)
@@ -64,8 +61,8 @@ def cmd_run(args) -> int:
     from drake_polish.scenario import ScenarioError
     names = args.scenarios or list(COMPARISON)
     paths = [resolve_scenario(n) for n in names]
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError(f"--duration: {args.duration} must be > 0 s")
+    if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
+        raise UsageError(f"--duration: {args.duration} must be a finite number > 0 s")
     out = Path(args.out) if args.out else Path("results")
     single = len(paths) == 1 and args.scenarios
     targets = [out if single and args.out else out / p.stem for p in paths]

@@ -22,7 +22,7 @@ from typing import Dict, List
 
 import numpy as np
 import yaml
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
@@ -162,6 +162,9 @@ class DcMotorScenario:
             if not 0 <= window.t0 < window.t1 <= self.duration:
                 raise ValueError(f"window {k} [{window.t0}, {window.t1}] must satisfy "
                                  f"0 <= t0 < t1 <= duration = {self.duration}")
+            if window.t1 - window.t0 < self.controller.period:
+                raise ValueError(f"window {k} [{window.t0}, {window.t1}] is shorter than one "
+                                 f"control period ({self.controller.period} s)")
         if not self.methods:
             raise ValueError("the scenario lists no methods (gain laws) to simulate")
         for name, method in self.methods.items():
@@ -180,9 +183,13 @@ class DcMotorScenario:
 
 
 def load_dc_motor_scenario(filename) -> DcMotorScenario:
-    """Reads and validates a scenario file."""
-    scenario = yaml_load_typed(schema=DcMotorScenario, filename=str(filename))
-    return scenario.validate()
+    """Reads and validates a scenario file (ScenarioError naming the file, key and value)."""
+    from drake_polish.scenario import ScenarioError, load_yaml_typed
+    scenario = load_yaml_typed(filename, DcMotorScenario)
+    try:
+        return scenario.validate()
+    except ValueError as error:
+        raise ScenarioError(f"{filename}: {error}") from error
 
 
 def scenario_to_dict(scenario: DcMotorScenario) -> dict:

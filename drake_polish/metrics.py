@@ -75,8 +75,10 @@ def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
     phi_z = log["phi"][0]
     tilt = log["truth"][_T["tilt_deg"], mask]
     gain_z = log["switching_gain"][0, mask]
+    depth = -log["truth"][_T["tcp_in_plate_z"], mask]
     return {
         "samples": int(mask.sum()),
+        "tcp_penetration_max_mm": float(np.max(depth) * 1e3),
         "force_rms_error_N": float(np.sqrt(np.mean(err ** 2))),
         "force_max_abs_error_N": float(np.max(np.abs(err))),
         "contact_fraction": float(np.mean(in_contact)),
@@ -90,15 +92,18 @@ def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
     }
 
 
-def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_end: Optional[float] = None):
+def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None):
     """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
 
-    The contact phase starts at engagement (the first sample with Level 1 engaged).
+    The contact phase starts at engagement (the first sample with Level 1 engaged) and ends
+    with the run, or at the supervisor's abort (the safe stop after it is not polishing).
     """
     engaged = log["engaged"][0] > 0
     t_engaged = float(times[np.argmax(engaged)]) if engaged.any() else None
     xy_err = xy_errors_in_plate(log, X_W_base)
     contact = engaged.copy()
+    if t_abort is not None:
+        contact &= times <= t_abort
     result = {"t_engaged": t_engaged, "contact_phase": window_metrics(log, contact, fz_ref,
                                                                        xy_err)}
     result["phases"] = []

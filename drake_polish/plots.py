@@ -42,7 +42,7 @@ def plot_constraints(times, log, path: Path, title: str):
 
 
 def plot_force(times, log, fz_ref, path: Path, title: str):
-    """The filtered normal force against its reference, and the true contact force."""
+    """The filtered normal force against its reference."""
     fig, ax = plt.subplots(figsize=(10, 3.5))
     ax.plot(times, log["wrench"][2], color=DARK_BLUE, lw=0.7, label="Fz (filtered sensor)")
     ax.axhline(fz_ref, color=RED, lw=1.5, label="Fz,ref")

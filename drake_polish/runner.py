@@ -6,11 +6,13 @@
     DIR/recording.html  the run as a self-contained Meshcat recording (opens offline)
     DIR/diagram.dot     the diagram's graph (with --graphviz)
 
-Results are written into a temporary folder next to DIR and renamed at the end, so a
-folder named DIR is always complete; a run that fails part-way still writes everything up
-to that point, with "status": "aborted" and the reason.
+Results are written into a temporary folder next to DIR and renamed at the end. A run that
+the supervisor or a solver failure (or Ctrl-C) ends early still writes everything up to
+that point, with "status": "aborted" and the reason; a scenario that cannot even be built
+leaves no folder.
 """
 
+import contextlib
 import json
 import math
 import shutil
@@ -27,7 +29,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.metrics import compute_metrics
 from drake_polish.plots import write_plots
-from drake_polish.scenario import PolishingScenario, validate_polishing_scenario
+from drake_polish.scenario import PolishingScenario, ScenarioError, validate_polishing_scenario
 from drake_polish.systems.supervisor import ABORT_REASONS
 
 
@@ -51,6 +53,25 @@ def finish_output(tmp_dir: Path, out_dir: Path):
     if out_dir.exists():
         shutil.rmtree(out_dir)
     tmp_dir.rename(out_dir)
+
+
+@contextlib.contextmanager
+def results_folder(out_dir: Path, force: bool):
+    """A temporary folder beside out_dir, renamed to out_dir when the block ends.
+
+    If the block fails, what it wrote is kept under out_dir (no result is lost); if it
+    wrote nothing, the temporary folder is removed and out_dir is left as it was.
+    """
+    tmp_dir = prepare_output(out_dir, force)
+    try:
+        yield tmp_dir
+    except BaseException:
+        if any(tmp_dir.iterdir()):
+            finish_output(tmp_dir, out_dir)
+        else:
+            shutil.rmtree(tmp_dir)
+        raise
+    finish_output(tmp_dir, out_dir)
 
 
 class _Progress:
@@ -88,7 +109,11 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
                        meshcat=None, progress_stream=sys.stderr, chunk: float = 0.5):
     """Builds and simulates; returns (times, log dict, run info). Never raises mid-run."""
     duration = scenario.duration if duration is None else duration
-    built = MakePolishingDiagram(scenario, meshcat)
+    try:
+        built = MakePolishingDiagram(scenario, meshcat)
+    except (ValueError, RuntimeError) as e:  # a value validation could not foresee
+        raise ScenarioError(f"{scenario.name}: cannot build the diagram: "
+                            f"{str(e).splitlines()[0]}") from e
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
@@ -118,6 +143,10 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     except Exception as e:  # A solver failure ends the run; its results are kept.
         status = "aborted"
         reason = f"simulation error at t = {context.get_time():.3f} s: {e}"
+        t_abort = context.get_time() if t_abort is None else t_abort
+    except KeyboardInterrupt:  # Ctrl-C: stop, but write what was simulated.
+        status = "aborted"
+        reason = f"interrupted by the user at t = {context.get_time():.3f} s"
         t_abort = context.get_time() if t_abort is None else t_abort
     wall = time.perf_counter() - wall0
     progress.update(context.get_time(), final=True)
@@ -168,7 +197,7 @@ def _abort_detail(log, times, t_abort, scenario) -> str:
     if code == 8:
         return f" (the reading did not change for {cfg.stale_periods} periods)"
     if code == 10:
-        error = np.abs(log["arm_state"][7:, k] - log["qdot_sent"][:, max(k - 1, 0)])
+        error = np.abs(log["arm_state"][7:, k] - log["qdot_sent"][:, k])
         return (f" (|q̇ - q̇c| up to {error.max():.2f} rad/s for more than "
                 f"{cfg.tracking_error_time:g} s)")
     return ""
@@ -185,9 +214,7 @@ def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
     warnings = validate_polishing_scenario(scenario, source)
     for warning in warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    out_dir = Path(out_dir)
-    tmp_dir = prepare_output(out_dir, force)
-    try:
+    with results_folder(Path(out_dir), force) as tmp_dir:
         meshcat = None
         if recording:
             from pydrake.geometry import Meshcat
@@ -211,7 +238,8 @@ def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
         if info["status"] == "aborted":
             metrics["t_abort"] = info["t_abort"]
         if times is not None and times.size > 1:
-            summary = compute_metrics(log, times, fz_ref, info["X_W_base"], scenario.phases)
+            summary = compute_metrics(log, times, fz_ref, info["X_W_base"], scenario.phases,
+                                      info["t_abort"])
             metrics["t_engaged"] = summary["t_engaged"]
             metrics.update(summary["contact_phase"])
             metrics["phases"] = summary["phases"]
@@ -223,9 +251,4 @@ def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
             (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
         if graphviz:
             (tmp_dir / "diagram.dot").write_text(info["diagram"].GetGraphvizString(max_depth=2))
-    except BaseException:
-        # Keep what was written so far under the final name: no result is lost.
-        finish_output(tmp_dir, out_dir)
-        raise
-    finish_output(tmp_dir, out_dir)
     return metrics

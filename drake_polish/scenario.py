@@ -14,9 +14,10 @@ from typing import List
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import LeafSystem
 
-from drake_polish.core.switching_gains import SwitchingGainConfig
+from drake_polish.core.switching_gains import SwitchingGainConfig, make_gain_law
 from drake_polish.station import StationConfig
 from drake_polish.systems.force_filter import ForceSensorFilterConfig
 from drake_polish.systems.home_task import HomeConfigurationTaskConfig
@@ -103,6 +104,8 @@ SCENARIO_KINDS = ("polishing", "dc_motor")
 # The robot controller's bandwidth f_RC the design rules compare with (Section 8.1: about
 # 30 Hz, which the simulated joint servo is built to match).
 DESIGN_F_RC_HZ = 30.0
+CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
+CONTACT_MODELS = ("hydroelastic_with_fallback", "point")
 
 
 class ScenarioError(ValueError):
@@ -233,8 +236,18 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
 
     if scenario.kind != "polishing":
         fail("kind", scenario.kind, "is not a polishing scenario")
-    if not scenario.duration > 0:
-        fail("duration", scenario.duration, "must be > 0 s")
+    if not (scenario.duration > 0 and math.isfinite(scenario.duration)):
+        fail("duration", scenario.duration, "must be a finite number > 0 s")
+    if not 0 <= scenario.seed < 2 ** 32:
+        fail("seed", scenario.seed, "must be a whole number in [0, 2^32)")
+    plant = scenario.station.plant
+    if plant.discrete_contact_approximation not in CONTACT_APPROXIMATIONS:
+        fail("station.plant.discrete_contact_approximation", plant.discrete_contact_approximation,
+             f"is not one of {', '.join(CONTACT_APPROXIMATIONS)} (the joint servo's PD needs "
+             f"a SAP-based approximation)")
+    if plant.contact_model not in CONTACT_MODELS:
+        fail("station.plant.contact_model", plant.contact_model,
+             f"is not one of {', '.join(CONTACT_MODELS)}")
     h = scenario.station.plant.time_step
     if not h > 0:
         fail("station.plant.time_step", h, "must be > 0 s (a discrete plant)")
@@ -244,6 +257,16 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
     ratio = Ts / h
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         fail("controller.period", Ts, f"is not a whole multiple of the plant step {h} s")
+    cutoff = scenario.controller.sensor_filter.cutoff_hz
+    if not 0 < cutoff < 0.5 / h:
+        fail("controller.sensor_filter.cutoff_hz", cutoff,
+             f"must lie in (0, {0.5 / h:g}) Hz, below the Nyquist frequency of the plant step")
+    if not 0 <= scenario.controller.rcond < 1:
+        fail("controller.rcond", scenario.controller.rcond, "must lie in [0, 1)")
+    try:
+        make_gain_law(scenario.controller.switching_gain, 3)  # e.g. one weight per constraint
+    except ValueError as e:
+        raise ScenarioError(f"{where}controller.switching_gain: {e}") from e
     for key, config in (("controller.switching_gain", scenario.controller.switching_gain),
                         ("controller.level1", scenario.controller.level1),
                         ("controller.level2", scenario.controller.level2),
@@ -251,7 +274,9 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
                         ("reference", scenario.reference),
                         ("station.plate_support", scenario.station.plate_support),
                         ("supervisor", scenario.supervisor),
-                        ("faults", scenario.faults)):
+                        ("faults", scenario.faults),
+                        ("station.servo", scenario.station.servo),
+                        ("station.sensor", scenario.station.sensor)):
         try:
             config.validate()
         except ValueError as e:
@@ -262,8 +287,16 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
         fail("station.q_initial", list(scenario.station.q_initial), "needs 7 joint angles")
     if len(scenario.controller.level3.q0) != 7:
         fail("controller.level3.q0", list(scenario.controller.level3.q0), "needs 7 joint angles")
+    try:
+        ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
+    except Exception as e:  # Drake raises RuntimeError naming the bad value.
+        raise ScenarioError(f"{where}simulator: {str(e).splitlines()[0]}") from e
     warnings += _check_design_rules(scenario, where)
     return warnings
+
+
+class _Nothing(LeafSystem):
+    """A system with nothing in it, to try a SimulatorConfig on."""
 
 
 def _check_design_rules(scenario: PolishingScenario, where: str) -> List[str]:

@@ -13,8 +13,9 @@ Where the compliance lives (the chain the tool meets, in series):
     * the joint servo: PD on every joint (implicit in the SAP solver) at `pd_frequency_hz`
       per joint inertia; at q0 this is stiff at the tool compared to the rest (see
       `tool_stiffness_report`);
-    * the contact: the plate's compliant hydroelastic layer against the rigid tool, about
-      5e4 N/m over the 43x43 mm face (the sheet's local flexibility and a pad);
+    * the contact: the plate's compliant hydroelastic box (20 mm deep, so that no press
+      reaches its mid-plane) against the rigid tool, about 5e4 N/m over the 43x43 mm face
+      (the sheet's local flexibility and a pad);
     * the plate's support (PlateSupport): 5e3 N/m while resting on the table, and the
       softer bending of a sheet held at one corner.
 The effective normal stiffness at the tool resting on the plate is about 4e3 N/m (the
@@ -68,6 +69,7 @@ PLATE_MODEL = "plate"
 TCP_FRAME = "tcp"
 BASE_FRAME = "base"
 PLATE_THICKNESS = 0.003
+PLATE_CONTACT_DEPTH = 0.02  # the plate's compliant collision box (models/scene/plate.sdf)
 _KEEP_ALIVE = {}
 
 
@@ -88,6 +90,12 @@ class JointServoConfig:
     pd_frequency_hz: float = 70.0
     pd_damping_ratio: float = 1.0
     gravity_compensation: bool = True
+
+    def validate(self):
+        for name in ("servo_lag_hz", "pd_frequency_hz", "pd_damping_ratio"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        return self
 
 
 @dataclasses.dataclass
@@ -310,6 +318,7 @@ def tool_stiffness_report(config: StationConfig = StationConfig()):
             "support_N_per_m": k_support, "series_N_per_m": k_total}
 
 
-def contact_stiffness(modulus=4.06e4, face_side=0.043, half_thickness=PLATE_THICKNESS / 2):
-    """Hydroelastic normal stiffness of the tool face on the plate: E·A / (t/2) (N/m)."""
-    return modulus * face_side ** 2 / half_thickness
+def contact_stiffness(modulus=2.7e5, face_side=0.043, half_depth=PLATE_CONTACT_DEPTH / 2):
+    """Hydroelastic normal stiffness of the tool face on the plate: E·A / (d/2) (N/m), d the
+    depth of the plate's compliant collision box (see models/scene/plate.sdf)."""
+    return modulus * face_side ** 2 / half_depth

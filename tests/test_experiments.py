@@ -1,6 +1,7 @@
 """The paper's experiments at full length (Section 8.2 comparison; faults) and short
 Section 8.3 runs. These take a few minutes: they are the project's results, measured."""
 
+import numpy as np
 import pytest
 
 from drake_polish.cli import packaged_scenarios_dir
@@ -89,8 +90,23 @@ def test_asg_rides_through_the_faults(tmp_path_factory):
 
 def test_supervisor_stops_the_robot_when_the_plate_jumps(tmp_path_factory):
     """faults_stop: the plate jumps 12 mm into the tool at 10 s; the supervisor aborts on the
-    force, ramps the command down and retracts."""
-    metrics = run("faults_stop", tmp_path_factory)
+    force, ramps the command down and retracts the tool off the plate."""
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / "faults_stop.yaml")
+    out = tmp_path_factory.mktemp("faults_stop") / "faults_stop"
+    metrics = run_polishing_scenario(scenario, out, recording=False, progress_stream=None)
     assert metrics["status"] == "aborted"
     assert "normal force beyond its limit" in metrics["reason"]
     assert 10.0 <= metrics["t_abort"] < 10.2
+    log = np.load(out / "log.npz")
+    t, Fz = log["time"], log["wrench"][2]
+    depth_mm = -log["truth"][2] * 1e3  # TCP below the plate's surface
+    assert depth_mm.max() < 5.0  # the tool never goes through the plate
+    after = t > metrics["t_abort"] + scenario.supervisor.retract_time
+    assert np.abs(Fz[after]).max() < 1.0  # backed off: no press left
+    assert np.abs(log["qdot_sent"][:, after]).max() < 1e-9
+
+
+def test_the_tool_never_goes_through_the_plate(comparison):
+    """In the comparison runs the TCP stays within 1 mm of the plate's surface."""
+    for metrics in comparison.values():
+        assert metrics["tcp_penetration_max_mm"] < 1.0

@@ -56,6 +56,26 @@ BAD = {
     "design_rule_kc": ("controller:\n  level1: {kc: [0.05, 0.05, 0.05]}\n",
                        "Section 6 rule level1_bandwidth is broken"),
     "unknown_law": ("controller:\n  switching_gain: {law: M9}\n", "unknown switching gain law 'M9'"),
+    "filter_above_nyquist": ("controller: {sensor_filter: {cutoff_hz: 300}}\n",
+                             "controller.sensor_filter.cutoff_hz: 300.0 must lie in (0, 250) Hz"),
+    "two_weights": ("controller:\n  switching_gain: {weights: [0.01, 1.0]}\n",
+                    "weights has 2 entries for 3 constraints"),
+    "negative_seed": ("seed: -1\n", "seed: -1 must be a whole number"),
+    "bad_approximation": ("station: {plant: {discrete_contact_approximation: bogus}}\n",
+                          "discrete_contact_approximation: 'bogus' is not one of"),
+    "bad_integrator": ("simulator: {integration_scheme: bogus}\n", "simulator: Unknown"),
+    "rcond": ("controller: {rcond: 1.5}\n", "controller.rcond: 1.5 must lie in [0, 1)"),
+    "held_corner": ("station: {plate_support: {held_corner: [0, 0]}}\n", "held_corner"),
+    "keyframe_offset": ("station: {plate_support: {keyframes: [{time: 0, offset: [0, 0]}]}}\n",
+                        "a keyframe needs offset [x, y, z]"),
+    "zero_fz_ref": ("controller: {level1: {fz_ref: 0}}\n", "fz_ref must be a non-zero press"),
+    "infinite_duration": ("duration: .inf\n", "duration: inf must be a finite number"),
+    "negative_servo": ("station: {servo: {servo_lag_hz: -1}}\n", "servo_lag_hz must be > 0"),
+    "short_q_initial": ("station: {q_initial: [0, 0, 0, 0, 0, 0]}\n",
+                        "station.q_initial: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] needs 7 joint angles"),
+    "motor_negative_duration": ("kind: dc_motor\nduration: -1\n", "duration must be > 0 s"),
+    "motor_unknown_key": ("kind: dc_motor\nfoo: 1\n", "foo: unknown key"),
+    "unknown_kind": ("kind: welding\n", "kind: 'welding' is not a scenario kind"),
 }
 
 
@@ -104,10 +124,12 @@ def test_existing_output_folder_is_refused_without_force(tmp_path, capsys):
     assert (out / "metrics.json").read_text() == "{}"
 
 
-def test_bad_duration_is_refused(capsys):
-    """--duration must be positive."""
-    assert main(["run", "comparison_asg", "--duration", "-1"]) == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+@pytest.mark.parametrize("value", ["-1", "0", "inf", "nan"])
+def test_bad_duration_is_refused(value, capsys):
+    """--duration must be a finite positive number: one line naming it, exit 2."""
+    assert main(["run", "comparison_asg", "--duration", value]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--duration" in err[0] and "finite number > 0" in err[0]
 
 
 def test_cli_usage_error_exits_2():

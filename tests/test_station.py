@@ -42,7 +42,8 @@ def pressed():
     return _press(StationConfig())
 
 
-def _contact_force_on_tool_in_tool_frame(station, context):
+def _contact_wrench_on_tool_in_tool_frame(station, context):
+    """The contact's force and moment about the TCP on the tool, in the tool frame."""
     plant = station.GetSubsystemByName("plant")
     plant_context = plant.GetMyContextFromRoot(context)
     results = station.GetOutputPort("contact_results").Eval(context)
@@ -53,10 +54,13 @@ def _contact_force_on_tool_in_tool_frame(station, context):
     inspector = station.GetSubsystemByName("scene_graph").model_inspector()
     on_tool_is_M = plant.GetBodyFromFrameId(inspector.GetFrameId(geometry_M)).index() == tool.index()
     # F_Ac_W acts on body A (the one of geometry M) at the surface centroid.
-    f_W = info.F_Ac_W().translational() * (1 if on_tool_is_M else -1)
-    R_WT = plant.CalcRelativeTransform(plant_context, plant.world_frame(),
-                                       plant.GetFrameByName(TCP_FRAME)).rotation()
-    return R_WT.inverse() @ f_W
+    sign = 1 if on_tool_is_M else -1
+    X_WT = plant.CalcRelativeTransform(plant_context, plant.world_frame(),
+                                       plant.GetFrameByName(TCP_FRAME))
+    F_W = info.F_Ac_W()
+    F_Tcp_W = F_W.Shift(X_WT.translation() - info.contact_surface().centroid())
+    R_TW = X_WT.rotation().inverse()
+    return (sign * (R_TW @ F_Tcp_W.translational()), sign * (R_TW @ F_Tcp_W.rotational()))
 
 
 def test_tool_reaches_the_plate_near_home(pressed):
@@ -67,12 +71,16 @@ def test_tool_reaches_the_plate_near_home(pressed):
 
 
 def test_sensor_reads_the_contact_force_within_one_percent(pressed):
-    """In a static press the sensor's force equals the contact force on the tool within 1%."""
+    """In a static press the sensor's force equals the contact force on the tool within 1%,
+    and its torques (what Level 1 controls) the contact moment about the TCP."""
     station, context = pressed
     F = station.GetOutputPort("wrench_true").Eval(context)
-    f_contact_T = _contact_force_on_tool_in_tool_frame(station, context)
+    f_contact_T, m_contact_T = _contact_wrench_on_tool_in_tool_frame(station, context)
     assert abs(F[2]) > 5.0
     np.testing.assert_allclose(F[:3], f_contact_T, rtol=0.01, atol=0.01 * abs(F[2]))
+    assert np.abs(m_contact_T[:2]).max() > 1e-3  # the press is slightly off-centre
+    np.testing.assert_allclose(F[3:], m_contact_T, rtol=0.01,
+                               atol=0.01 * np.abs(m_contact_T).max())
 
 
 def test_sensor_sign_convention(pressed):
@@ -125,8 +133,10 @@ def test_gravity_compensation_holds_the_arm():
     np.testing.assert_allclose(q, config.q_initial, atol=1e-3)
 
 
-def test_joint_servo_bandwidth_is_near_30_hz():
-    """A step in commanded joint velocity is followed with a time constant of a ~30 Hz lag."""
+@pytest.mark.parametrize("joint, low, high", [(0, 27.0, 33.0), (3, 27.0, 33.0), (6, 20.0, 26.0)])
+def test_joint_servo_bandwidth_is_near_30_hz(joint, low, high):
+    """A step in commanded joint velocity is followed with the time constant of a 30 Hz lag
+    on the shoulder and elbow (joints 1 and 4) and of a 23 Hz lag on the last wrist joint."""
     config = StationConfig()
     station = MakePolishingStation(config)
     context = station.CreateDefaultContext()
@@ -135,18 +145,18 @@ def test_joint_servo_bandwidth_is_near_30_hz():
     simulator = Simulator(station, context)
     simulator.AdvanceTo(0.2)
     step = np.zeros(7)
-    step[3] = 0.1
+    step[joint] = 0.1
     port.FixValue(context, step)
     t0 = context.get_time()
     times, velocity = [], []
     while context.get_time() < t0 + 0.1:
         simulator.AdvanceTo(context.get_time() + 0.002)
         times.append(context.get_time() - t0)
-        velocity.append(station.GetOutputPort("arm_state").Eval(context)[7 + 3])
+        velocity.append(station.GetOutputPort("arm_state").Eval(context)[7 + joint])
     velocity = np.array(velocity) / 0.1
     tau = np.interp(1 - np.exp(-1), velocity, times)
     bandwidth_hz = 1 / (2 * np.pi * tau)
-    assert 20.0 < bandwidth_hz < 40.0, bandwidth_hz
+    assert low < bandwidth_hz < high, bandwidth_hz
     assert velocity[-1] == pytest.approx(1.0, abs=0.05)
 
 

@@ -130,6 +130,22 @@ def test_joints_not_following_the_command_stop(arm_plant):
     assert 0.3 < k * TS <= 0.4
 
 
+def test_joints_that_follow_a_changing_command_do_not_stop(arm_plant):
+    """A command switching between 0 and 0.35 rad/s every tick, followed exactly (q̇ over a
+    period equals the command sent over it), never trips the not-following rule."""
+    supervisor, context = make(arm_plant)
+    previous = np.zeros(7)
+    for k in range(40):
+        command = np.zeros(7)
+        command[0] = 0.35 * (k % 2)
+        # At tick k the command input still shows what was sent over the last period.
+        state = np.concatenate([SAWYER_Q0, previous])
+        _, status = tick(supervisor, context, k * TS, qdot_command=previous, arm_state=state,
+                         wrench=PRESS + 1e-3 * k)
+        previous = command
+        assert status[0] == 0, ABORT_REASONS[int(status[1])]
+
+
 def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
     """After an abort the command falls linearly, tick by tick, from its last value to zero
     within 0.3 s, and stays there."""

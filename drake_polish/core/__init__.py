@@ -10,8 +10,11 @@ from drake_polish.core.angles import (
     wrap_angle,
 )
 from drake_polish.core.constraints import constraint_sigma, modified_constraint
+from drake_polish.core.design import check_design, propose_design
+from drake_polish.core.dh import paper_robot_jacobian
 from drake_polish.core.levels import (
     home_configuration_task,
+    level1_matrix,
     sliding_mode_force_task,
     tracking_task,
     POSE_AXES,
@@ -28,13 +31,17 @@ __all__ = [
     "POSE_AXES",
     "SwitchingGainLaw",
     "angular_velocity_map",
+    "check_design",
     "constraint_sigma",
     "home_configuration_task",
+    "level1_matrix",
     "make_gain_law",
     "modified_constraint",
     "paper_angles_from_rotation",
+    "paper_robot_jacobian",
     "pinv_svd",
     "prioritized_solve",
+    "propose_design",
     "rotation_from_paper_angles",
     "sliding_mode_force_task",
     "tracking_task",

@@ -12,6 +12,12 @@ POSE_AXES = ("x", "y", "z", "alpha", "beta", "gamma")
 LEVEL1_JN_ROWS = (2, 3, 4)
 
 
+def level1_matrix(Jn, kc) -> np.ndarray:
+    """A1 = Kc·Jn[z, ωx, ωy] (eq. 27): the three constrained rows of Jn = [linear; angular]."""
+    kc = np.broadcast_to(np.asarray(kc, dtype=float), (3,))
+    return kc[:, None] * np.asarray(Jn, dtype=float)[list(LEVEL1_JN_ROWS), :]
+
+
 def sliding_mode_force_task(Jn, kc, phi, switching_gain, constraint_gradient_sign=-1.0):
     """Level 1: A1 = Kc·Jn[z, ωx, ωy], b1 = -s·W̄·sign(φ)·u⁺: eqs. (27)-(28).
 
@@ -35,11 +41,8 @@ def sliding_mode_force_task(Jn, kc, phi, switching_gain, constraint_gradient_sig
     if constraint_gradient_sign not in (1.0, -1.0, 1, -1):
         raise ValueError(
             f"constraint_gradient_sign must be +1 or -1, got {constraint_gradient_sign}")
-    Jn = np.asarray(Jn, dtype=float)
-    kc = np.broadcast_to(np.asarray(kc, dtype=float), (3,))
-    A1 = kc[:, None] * Jn[list(LEVEL1_JN_ROWS), :]
     b1 = -constraint_gradient_sign * np.asarray(switching_gain) * np.sign(phi)
-    return A1, b1
+    return level1_matrix(Jn, kc), b1
 
 
 def axes_to_rows(axes: Sequence[str]) -> list:

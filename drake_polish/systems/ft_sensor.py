@@ -19,15 +19,18 @@ class ForceTorqueSensorConfig:
             plant rate before the 73 Hz filter. 0.03 N is of the order of a Nano25's
             resolution at its lowest calibration.
         torque_noise_std: the same for Fα, Fβ, Fγ (N·m).
-        force_range: |Fx|, |Fy|, |Fz| limits of the calibration (N): Nano25 SI-25-0.25.
-        torque_range: |Tx|, |Ty|, |Tz| limits (N·m). Readings are not clipped; the
-            supervisor treats a reading beyond range as a fault.
+    Readings are not clipped to the sensor's range; the supervisor's force_range and
+    torque_range (SupervisorConfig, the Nano25 SI-25-0.25's by default) stop the robot.
     """
     compensate_tool_weight: bool = True
     force_noise_std: float = 0.03
     torque_noise_std: float = 3e-4
-    force_range: list = dataclasses.field(default_factory=lambda: [25.0, 25.0, 100.0])
-    torque_range: list = dataclasses.field(default_factory=lambda: [0.25, 0.25, 0.25])
+
+    def validate(self):
+        if not (self.force_noise_std >= 0 and self.torque_noise_std >= 0):
+            raise ValueError(f"noise standard deviations must be >= 0, got "
+                             f"{self.force_noise_std}, {self.torque_noise_std}")
+        return self
 
 
 class ForceTorqueSensor(LeafSystem):

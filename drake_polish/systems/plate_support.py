@@ -119,10 +119,19 @@ class PlateSupportConfig:
                              f"{self.damping_ratio}")
         if not self.keyframes:
             raise ValueError("plate support: keyframes needs at least one entry")
+        if len(self.held_corner) != 2 or not np.hypot(*self.held_corner) > 0:
+            raise ValueError(f"plate support: held_corner needs x, y (m) away from the centre, "
+                             f"got {list(self.held_corner)}")
+        if len(self.pivot) != 3:
+            raise ValueError(f"plate support: pivot needs x, y, z (m), got {list(self.pivot)}")
         times = [k.time for k in self.keyframes]
         if any(b < a for a, b in zip(times, times[1:])):
             raise ValueError(f"plate support: keyframe times must not decrease, got {times}")
         for k in self.keyframes:
+            if len(k.offset) != 3 or len(k.rpy_deg) != 3:
+                raise ValueError(f"plate support: a keyframe needs offset [x, y, z] and rpy_deg "
+                                 f"[roll, pitch, yaw], got {list(k.offset)} and "
+                                 f"{list(k.rpy_deg)} at t = {k.time}")
             if not k.stiffness_scale > 0:
                 raise ValueError(f"plate support: stiffness_scale must be > 0, got "
                                  f"{k.stiffness_scale} at t = {k.time}")

@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.constraints import constraint_sigma, modified_constraint
-from drake_polish.core.levels import LEVEL1_JN_ROWS, sliding_mode_force_task
+from drake_polish.core.levels import level1_matrix, sliding_mode_force_task
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
@@ -46,6 +46,8 @@ class SlidingModeForceTaskConfig:
         if self.constraint_gradient_sign not in (-1.0, 1.0):
             raise ValueError("constraint_gradient_sign must be +1 or -1, got "
                              f"{self.constraint_gradient_sign}")
+        if not self.fz_ref != 0:
+            raise ValueError("fz_ref must be a non-zero press (N), got 0")
         if not self.approach_speed >= 0:
             raise ValueError(f"approach_speed must be >= 0, got {self.approach_speed}")
         if not self.approach_gain > 0:
@@ -118,8 +120,7 @@ class SlidingModeForceTask(LeafSystem):
 
     @timed
     def _calc_A(self, context, output):
-        Jn = self._Jn(context)
-        output.SetFromVector((self._kc[:, None] * Jn[list(LEVEL1_JN_ROWS), :]).reshape(-1))
+        output.SetFromVector(level1_matrix(self._Jn(context), self._kc).reshape(-1))
 
     @timed
     def _calc_b(self, context, output):

@@ -170,10 +170,12 @@ class Supervisor(LeafSystem):
             no_contact = t if np.isnan(no_contact) else no_contact
         else:
             no_contact = np.nan
-        if not np.all(np.isfinite(self._command.Eval(context))):
+        command = self._command.Eval(context)
+        if not np.all(np.isfinite(command)):
             return (9,) + counters()
-        # The servo is following the command sent over the last period.
-        following_error = np.max(np.abs(v - x[q_last]))
+        # At a tick the command input still shows what was sent over the last period (the
+        # controller updates at the same tick): that is what the joints should be following.
+        following_error = np.max(np.abs(v - command))
         if following_error > cfg.tracking_error_limit:
             not_following = t if np.isnan(not_following) else not_following
         else:

@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.angles import wrap_angle
-from drake_polish.core.levels import POSE_AXES, axes_to_rows, tracking_task
+from drake_polish.core.levels import POSE_AXES, axes_to_rows, pose_error, tracking_task
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
@@ -111,9 +111,8 @@ class TrackingTask(LeafSystem):
 
     @timed
     def _calc_error(self, context, output):
-        e = self._ref_port.Eval(context) - self._pose_port.Eval(context)
-        e[3:] = wrap_angle(e[3:])
-        output.SetFromVector(e)
+        output.SetFromVector(pose_error(self._ref_port.Eval(context),
+                                        self._pose_port.Eval(context)))
 
     @timed
     def _update(self, context, discrete_state):
