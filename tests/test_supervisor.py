@@ -164,22 +164,39 @@ def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
     np.testing.assert_allclose(sent[13:], 0.0, atol=1e-15)  # from e = 0.28 s on
 
 
-def test_overforce_retracts_along_the_tool_axis(arm_plant):
-    """Pressing too hard adds a retraction: Jn·q̇ points along -z of the tool (about 10 mm/s
-    at its peak), then everything stops."""
+def test_overforce_retracts_along_the_tool_axis_until_the_press_is_released(arm_plant):
+    """Pressing too hard adds a retraction: Jn·q̇ points along -z of the tool at 10 mm/s
+    while the press lasts, and slows to a stop within 0.3 s after it is released."""
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     _, status = tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
     assert status[1] == 2 and status[3] == 1
     Jn = supervisor.GetInputPort("Jn").Eval(context).reshape(6, 7)
     twists = {}
-    for k in range(2, 60):
-        qdot, _ = tick(supervisor, context, k * TS)
+    for k in range(2, 100):
+        pressing = k < 50  # released at tick 50 (t = 1.0 s)
+        wrench = np.array([0, 0, -60.0 if pressing else -0.2, 0, 0, 0]) + 1e-4 * k
+        qdot, _ = tick(supervisor, context, k * TS, wrench=wrench)
         twists[k] = Jn @ qdot
-    peak = twists[26]  # elapsed 0.48 s: the command ramp is over, the retraction at its peak
+    peak = twists[30]  # elapsed 0.58 s: the command ramp is over, full retraction speed
     np.testing.assert_allclose(peak[[0, 1, 3, 4, 5]], 0, atol=1e-12)
-    assert -0.0101 < peak[2] < -0.0099
-    np.testing.assert_allclose(twists[55], 0, atol=1e-12)  # after retract_time
+    assert peak[2] == pytest.approx(-0.01)
+    assert twists[57][2] == pytest.approx(-0.01)  # still backing off: clearance not over
+    assert -0.01 < twists[60][2] < 0  # slowing down before 1.3 s
+    np.testing.assert_allclose(twists[70], 0, atol=1e-12)  # released 1.0 s + 0.3 s: stopped
+
+
+def test_retraction_is_bounded_in_time(arm_plant):
+    """If the press is never released the retraction stops retract_time (3 s) after the abort."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)
+    tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
+    for k in range(2, 170):
+        qdot, _ = tick(supervisor, context, k * TS,
+                       wrench=np.array([0, 0, -60.0, 0, 0, 0]) + 1e-4 * k)
+        if k == 140:
+            assert np.abs(qdot).max() > 1e-3
+    np.testing.assert_allclose(qdot, 0, atol=1e-12)
 
 
 def test_abort_is_latched(arm_plant):

@@ -55,8 +55,12 @@ class SupervisorConfig:
         tracking_error_time: ... for longer than this (s) aborts: the arm is blocked (it hit
             something) or its servo saturates.
         stop_time: the commanded joint velocity is ramped linearly to zero over this (s).
-        retract_speed: on excessive force, the tool backs off along its axis at this (m/s) ...
-        retract_time: ... for this long (s).
+        retract_speed: on excessive force, the tool backs off along its axis at this speed
+            (m/s, reached and left over retract_ramp) ...
+        retract_clearance: ... until this long after the press is released (the reading's
+            |Fz| below contact_force) (s) ...
+        retract_time: ... and for no longer than this after the abort (s).
+        retract_ramp: the retraction's speed rises and falls over this (s).
     """
     enabled: bool = True
     min_singular_value: float = 0.005
@@ -72,12 +76,15 @@ class SupervisorConfig:
     tracking_error_time: float = 0.3
     stop_time: float = 0.3
     retract_speed: float = 0.01
-    retract_time: float = 1.0
+    retract_clearance: float = 0.3
+    retract_time: float = 3.0
+    retract_ramp: float = 0.1
 
     def validate(self):
         for name in ("min_singular_value", "force_limit_factor", "joint_position_margin",
                      "contact_force", "contact_lost_time", "tracking_error_limit",
-                     "tracking_error_time", "stop_time", "retract_speed", "retract_time"):
+                     "tracking_error_time", "stop_time", "retract_speed", "retract_clearance",
+                     "retract_time", "retract_ramp"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"supervisor: {name} must be > 0, got {getattr(self, name)}")
         if not 0 < self.joint_velocity_fraction <= 1:
@@ -108,11 +115,13 @@ class Supervisor(LeafSystem):
     between ticks: it passes the command through (a non-finite command is replaced by the
     last finite one), or after an abort sends the stop held over the period: the command of
     the abort tick scaled down linearly to zero within stop_time, plus, after excessive force,
-    a retraction along the tool's -z axis for retract_time. An abort found at tick k shapes
+    a retraction along the tool's -z axis until the press is released (plus a clearance),
+    within retract_time. An abort found at tick k shapes
     what the robot receives from tick k on, like the command computed at tick k.
     State: [aborted, reason, t_abort, retracting, q̇ at abort (n), last finite q̇ (n),
             not following since (s, NaN: following), no contact since (s, NaN: in contact),
-            stale count, previous wrench (6), stop factor, retraction q̇ (n)].
+            stale count, previous wrench (6), stop factor, retraction q̇ (n),
+            press released at (s, NaN: not yet)].
     """
 
     def __init__(self, config: SupervisorConfig, fz_ref: float, q_lower, q_upper, v_limit,
@@ -133,7 +142,7 @@ class Supervisor(LeafSystem):
         self._sigma_min = self.DeclareVectorInputPort("level1_min_singular_value", 1)
         self._engaged = self.DeclareVectorInputPort("engaged", 1)
         x0 = np.concatenate([np.zeros(4), np.zeros(n), np.zeros(n), [np.nan, np.nan, 0.0],
-                             np.full(6, np.nan), [1.0], np.zeros(n)])
+                             np.full(6, np.nan), [1.0], np.zeros(n), [np.nan]])
         self._x = self.DeclareDiscreteState(x0)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort(
@@ -149,12 +158,13 @@ class Supervisor(LeafSystem):
     def _slices(self):
         n = self._n
         return (slice(4, 4 + n), slice(4 + n, 4 + 2 * n), 4 + 2 * n, 5 + 2 * n, 6 + 2 * n,
-                slice(7 + 2 * n, 13 + 2 * n), 13 + 2 * n, slice(14 + 2 * n, 14 + 3 * n))
+                slice(7 + 2 * n, 13 + 2 * n), 13 + 2 * n, slice(14 + 2 * n, 14 + 3 * n),
+                14 + 3 * n)
 
     def _check(self, context, x):
         """(reason code or 0, not-following since, no-contact since, stale count)."""
         cfg = self._config
-        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, _, _ = self._slices()
+        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, _, _, _ = self._slices()
         F = self._wrench.Eval(context)
         arm = self._state.Eval(context)
         q, v = arm[:self._n], arm[self._n:]
@@ -203,8 +213,8 @@ class Supervisor(LeafSystem):
     @timed
     def _update(self, context, discrete_state):
         cfg = self._config
-        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, i_factor, s_retract = \
-            self._slices()
+        (q_abort, q_last, i_follow, i_contact, i_stale, s_prev, i_factor, s_retract,
+         i_release) = self._slices()
         x = context.get_discrete_state(self._x).get_value().copy()
         t = context.get_time()
         command = self._command.Eval(context)
@@ -227,16 +237,24 @@ class Supervisor(LeafSystem):
             elapsed = t - x[2]
             x[i_factor] = max(0.0, 1.0 - (elapsed + self._period) / cfg.stop_time)
             x[s_retract] = 0.0
-            if x[3] > 0 and elapsed < cfg.retract_time:
+            if x[3] > 0:
+                F = self._wrench.Eval(context)
+                if np.isnan(x[i_release]) and np.isfinite(F[2]) and abs(F[2]) < cfg.contact_force:
+                    x[i_release] = t
+                end = x[2] + cfg.retract_time
+                if not np.isnan(x[i_release]):
+                    end = min(end, x[i_release] + cfg.retract_clearance)
+                # Speed held over [t, t + Ts): up over retract_ramp, down before `end`.
+                shape = float(np.clip(min((elapsed + self._period) / cfg.retract_ramp,
+                                          (end - t - self._period) / cfg.retract_ramp), 0, 1))
                 Jn = self._Jn.Eval(context).reshape(6, self._n)
-                if np.all(np.isfinite(Jn)):
-                    shape = np.sin(np.pi * (elapsed + 0.5 * self._period) / cfg.retract_time)
+                if shape > 0 and np.all(np.isfinite(Jn)):
                     twist = np.array([0, 0, -cfg.retract_speed * shape, 0, 0, 0])
                     x[s_retract] = np.linalg.pinv(Jn) @ twist
         discrete_state.set_value(self._x, x)
 
     def _calc_qdot(self, context, output):
-        q_abort, q_last, *_, i_factor, s_retract = self._slices()
+        q_abort, q_last, *_, i_factor, s_retract, _ = self._slices()
         x = context.get_discrete_state(self._x).get_value()
         if x[0] > 0:
             output.SetFromVector(x[i_factor] * x[q_abort] + x[s_retract])
