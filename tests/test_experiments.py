@@ -37,8 +37,8 @@ def test_asg_keeps_contact_and_sliding_through_the_lifted_corner(comparison):
 @pytest.mark.xfail(strict=True, reason=(
     "Not reproduced: in this simulation FSG keeps contact (fraction 1.0, no losses) and "
     "sliding (0.88 of samples) while the corner is lifted. The sheet under the tool "
-    "(371-585 N/m) yields at most 7.6 mm/s along the circle, below FSG's switching "
-    "authority W_z*u+ = 8.4 mm/s (peak tool acceleration 0.039 of 0.056 m/s^2); see README"))
+    "(371-585 N/m) yields at most 7.56 mm/s along the circle, below FSG's switching "
+    "authority W_z*u+ = 8.4 mm/s (peak tool acceleration 0.036 of 0.056 m/s^2); see README"))
 def test_fsg_loses_the_sliding_mode_and_contact_when_the_corner_is_lifted(comparison):
     """The paper (Fig. 6): FSG loses the sliding mode in the lifted phase and then contact."""
     lifted = phase(comparison["fsg"], "corner lifted")
