@@ -238,7 +238,6 @@ class PlateSupport(LeafSystem):
         self._diagonal = tuple(corner / self._corner_distance)
         self._keyframes = keyframe_table(config.keyframes)
         self._pose_cache = (None, None)
-        self._report_rpy = False
         self._R_WF = plant.CalcRelativeTransform(
             plant.CreateDefaultContext(), plant.world_frame(),
             _floating_joint(plant, plate_body).frame_on_parent()).rotation().matrix().tolist()
@@ -271,8 +270,9 @@ class PlateSupport(LeafSystem):
         self._pose_cache = (key, value)
         return value
 
-    def _evaluate(self, context):
-        """Everything the support computes at the current context (one place for both ports).
+    def _evaluate(self, context, with_rpy=False):
+        """Everything the support computes at the current context (one place for both ports;
+        the support frame's roll-pitch-yaw only when asked, for the state port).
 
         Plain float arithmetic on 3-tuples: this runs at every plant step, and numpy's
         per-call overhead on 3-vectors would dominate the simulation's cost.
@@ -346,7 +346,7 @@ class PlateSupport(LeafSystem):
 
         force = _add(_add(f_W, f_fix), f_weight)
         torque = _add(_add(_cross(r_W, f_W), tau_W), _add(tau_yaw, _cross(r_com, f_weight)))
-        rpy = RollPitchYaw(RotationMatrix(R_WS)).vector() if self._report_rpy else (0, 0, 0)
+        rpy = RollPitchYaw(RotationMatrix(R_WS)).vector() if with_rpy else (0, 0, 0)
         state = (tuple(p_WS) + tuple(rpy) + (k_local, lift, u, s_P[0], s_P[1]))
         return torque, force, state
 
@@ -357,7 +357,5 @@ class PlateSupport(LeafSystem):
         output.set_value([applied])
 
     def _calc_state(self, context, output):
-        self._report_rpy = True
-        _, _, state = self._evaluate(context)
-        self._report_rpy = False
+        _, _, state = self._evaluate(context, with_rpy=True)
         output.SetFromVector(state)
