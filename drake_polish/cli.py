@@ -4,7 +4,8 @@
     drake-polish fk Q1 ... Q7 [--json]
     drake-polish design [--f-fc HZ] [--f-rc HZ] [...]
 
-Bad input gets one line on stderr and exit status 2.
+Bad input (a DrakePolishError) gets one line on stderr and exit status 2; a bug gets its
+traceback and exit status 1; Ctrl-C exit status 130.
 """
 
 import argparse
@@ -12,13 +13,12 @@ import json
 import math
 import os
 import sys
+import traceback
 from pathlib import Path
 
+from drake_polish.errors import DrakePolishError, UsageError
+
 COMPARISON = ("comparison_fsg", "comparison_asg")
-
-
-class UsageError(Exception):
-    """Bad input from the user: one line on stderr, exit status 2."""
 
 
 def packaged_scenarios_dir() -> Path:
@@ -35,34 +35,18 @@ def resolve_scenario(name: str) -> Path:
         if candidate.is_file():
             return candidate
     shipped = sorted(p.stem for p in packaged_scenarios_dir().glob("*.yaml"))
-    raise UsageError(f"{name}: no such scenario file (shipped scenarios: {', '.join(shipped)})")
-
-
-def _run_one(path: Path, out_dir: Path, args):
-    from drake_polish.scenario import load_polishing_scenario, scenario_kind
-    kind = scenario_kind(path)
-    if kind == "dc_motor":
-        from drake_polish.dc_motor_study import load_dc_motor_scenario, run_dc_motor_scenario
-        from drake_polish.runner import results_folder
-        scenario = load_dc_motor_scenario(path)
-        print(f"{path} -> {out_dir}", file=sys.stderr)
-        with results_folder(out_dir, args.force) as tmp:
-            return run_dc_motor_scenario(scenario, tmp)
-    from drake_polish.runner import run_polishing_scenario
-    scenario = load_polishing_scenario(path)
-    print(f"{path} -> {out_dir}", file=sys.stderr)
-    return run_polishing_scenario(
-        scenario, out_dir, duration=args.duration, recording=not args.no_recording,
-        graphviz=args.graphviz, force=args.force, source=str(path))
+    raise UsageError(f"no such scenario file (shipped scenarios: {', '.join(shipped)})",
+                     file=name)
 
 
 def cmd_run(args) -> int:
-    from drake_polish.runner import OutputExistsError
-    from drake_polish.scenario import ScenarioError
+    from drake_polish.runner import RunOptions, run_scenario
+    from drake_polish.scenario import load_scenario
     names = args.scenarios or list(COMPARISON)
     paths = [resolve_scenario(n) for n in names]
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
-        raise UsageError(f"--duration: {args.duration} must be a finite number > 0 s")
+        raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
+                         value=args.duration)
     out = Path(args.out) if args.out else Path("results")
     single = len(paths) == 1 and args.scenarios
     targets = [out if single and args.out else out / p.stem for p in paths]
@@ -70,14 +54,16 @@ def cmd_run(args) -> int:
         # Refuse before anything runs: earlier results are never silently overwritten.
         for target in targets + ([] if args.scenarios else [out / "comparison.md"]):
             if target.exists():
-                raise UsageError(f"{target}: exists; choose another --out or pass --force "
-                                 f"to replace it")
-    try:
-        results = {}
-        for path, target in zip(paths, targets):
-            results[path.stem] = (_run_one(path, target, args), target)
-    except (ScenarioError, OutputExistsError) as e:
-        raise UsageError(str(e)) from e
+                raise UsageError("exists; choose another --out or pass --force to replace it",
+                                 file=target)
+    # Every scenario is checked before the first one runs.
+    loaded = [load_scenario(path) for path in paths]
+    options = RunOptions(duration=args.duration, recording=not args.no_recording,
+                         graphviz=args.graphviz, force=args.force)
+    results = {}
+    for path, scenario, target in zip(paths, loaded, targets):
+        print(f"{path} -> {target}", file=sys.stderr)
+        results[path.stem] = (run_scenario(scenario, target, options), target)
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")
     if not args.scenarios:
@@ -150,7 +136,7 @@ def main(argv=None) -> int:
         return 2 if e.code not in (0, None) else 0
     try:
         return args.func(args)
-    except UsageError as e:
+    except DrakePolishError as e:
         print(f"drake-polish: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -160,6 +146,9 @@ def main(argv=None) -> int:
         # The reader went away (e.g. `| head`): not an error of ours.
         sys.stdout = open(os.devnull, "w")
         return 0
+    except Exception:  # a bug: the traceback is what a report needs
+        traceback.print_exc()
+        return 1
 
 
 if __name__ == "__main__":

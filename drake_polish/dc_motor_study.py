@@ -183,13 +183,13 @@ class DcMotorScenario:
 
 
 def load_dc_motor_scenario(filename) -> DcMotorScenario:
-    """Reads and validates a scenario file (ScenarioError naming the file, key and value)."""
-    from drake_polish.scenario import ScenarioError, load_yaml_typed
-    scenario = load_yaml_typed(filename, DcMotorScenario)
-    try:
-        return scenario.validate()
-    except ValueError as error:
-        raise ScenarioError(f"{filename}: {error}") from error
+    """Reads and checks a scenario file (ScenarioError naming the file, key and value)."""
+    from drake_polish.scenario import ScenarioError, load_scenario
+    loaded = load_scenario(filename)
+    if loaded.kind != SCENARIO_KIND:
+        raise ScenarioError(f"{loaded.kind!r} is not a DC motor scenario", file=filename,
+                            key="kind", value=loaded.kind)
+    return loaded.scenario
 
 
 def scenario_to_dict(scenario: DcMotorScenario) -> dict:
@@ -213,8 +213,10 @@ class DcMotorDiagram:
 
 def MakeDcMotorDiagram(scenario: DcMotorScenario, gain_law: SwitchingGainConfig,
                        name: str = "dc_motor") -> DcMotorDiagram:
-    """The closed loop of Section 5 for one gain law, with a VectorLogSink at Ts per signal."""
-    scenario.validate()
+    """The closed loop of Section 5 for one gain law, with a VectorLogSink at Ts per signal.
+
+    `scenario` is a checked one (load_scenario checks it; DcMotorScenario.validate() checks
+    one built in code)."""
     validate_motor_gain_law(gain_law)
     period = scenario.controller.period
     inertia_segments = scenario.inertia or [ScheduleSegment(
@@ -332,9 +334,8 @@ def run_dc_motor_scenario(scenario: DcMotorScenario, out_dir: pathlib.Path) -> d
     and out_dir/plots/*.png; returns the metrics (the contents of metrics.json).
 
     log.npz holds "time", "methods" (the names in order) and "<method>/<signal>" for every
-    signal in LOGGED_SIGNALS.
+    signal in LOGGED_SIGNALS. `scenario` is a checked one (see MakeDcMotorDiagram).
     """
-    scenario.validate()
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     runs = {name: simulate_dc_motor(scenario, law, name=f"{scenario.name}_{name}")

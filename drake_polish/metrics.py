@@ -5,10 +5,9 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from drake_polish.systems.ground_truth import GROUND_TRUTH_FIELDS
+from drake_polish.systems.ground_truth import GroundTruthView
 
 CONTACT_THRESHOLD_N = 1.0
-_T = {name: i for i, name in enumerate(GROUND_TRUTH_FIELDS)}
 
 
 def _quat_to_matrix(w, x, y, z):
@@ -45,14 +44,16 @@ def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.n
     The reference is a 2D point (x_ref, y_ref) of the base frame: its point on the plate is
     where the vertical through it meets the plate's surface plane.
     """
-    truth = log["truth"]
+    truth = GroundTruthView(log["truth"])
     p_ref = log["pose_ref"]
     R_WB, p_WB = X_W_base[:3, :3], X_W_base[:3, 3]
-    errors = np.empty(truth.shape[1])
-    for k in range(truth.shape[1]):
-        R_WP = _quat_to_matrix(*truth[[_T["plate_qw"], _T["plate_qx"], _T["plate_qy"],
-                                       _T["plate_qz"]], k])
-        p_WP = truth[[_T["plate_x"], _T["plate_y"], _T["plate_z"]], k]
+    quaternions = np.array([truth.plate_qw, truth.plate_qx, truth.plate_qy, truth.plate_qz])
+    plate_positions = np.array([truth.plate_x, truth.plate_y, truth.plate_z])
+    tcp_xy = np.array([truth.tcp_in_plate_x, truth.tcp_in_plate_y])
+    errors = np.empty(p_ref.shape[1])
+    for k in range(errors.size):
+        R_WP = _quat_to_matrix(*quaternions[:, k])
+        p_WP = plate_positions[:, k]
         # Vertical line of the base frame through (x_ref, y_ref): p = a + t·d, in world.
         a = R_WB @ np.array([p_ref[0, k], p_ref[1, k], 0.0]) + p_WB
         d = R_WB[:, 2]
@@ -60,7 +61,7 @@ def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.n
         denom = float(n @ d)
         t = float(n @ (p_WP - a)) / denom if abs(denom) > 1e-9 else 0.0
         ref_P = R_WP.T @ (a + t * d - p_WP)
-        tcp_P = truth[[_T["tcp_in_plate_x"], _T["tcp_in_plate_y"]], k]
+        tcp_P = tcp_xy[:, k]
         errors[k] = math.hypot(tcp_P[0] - ref_P[0], tcp_P[1] - ref_P[1])
     return errors
 
@@ -73,9 +74,10 @@ def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
     err = Fz - fz_ref
     in_contact = np.abs(Fz) >= CONTACT_THRESHOLD_N
     phi_z = log["phi"][0]
-    tilt = log["truth"][_T["tilt_deg"], mask]
+    truth = GroundTruthView(log["truth"])
+    tilt = truth.tilt_deg[mask]
     gain_z = log["switching_gain"][0, mask]
-    depth = -log["truth"][_T["tcp_in_plate_z"], mask]
+    depth = -truth.tcp_in_plate_z[mask]
     return {
         "samples": int(mask.sum()),
         "tcp_penetration_max_mm": float(np.max(depth) * 1e3),

@@ -1,24 +1,31 @@
 """Scenario files: what one experiment is, as dataclasses loaded by yaml_load_typed.
 
 A scenario file is YAML with a `kind` (`polishing` here, `dc_motor` for the Section 5
-study) and the fields of PolishingScenario. Every field has a default (the paper's
-Section 8.1 values); a file sets only what differs. Unknown keys and wrong types are
-errors (Drake's yaml_load_typed is strict).
+study) and the fields of its schema. Every field has a default (the paper's Section 8.1
+values); a file sets only what differs.
+
+One path, run once: the file is read into plain data (`read_scenario_data`), Drake's
+`yaml_load_typed` is the schema (`typed_from_data`; when it refuses, the offending key is
+found by asking it again about the parts), then the schema's cross-field rules run
+(`check_polishing_scenario`, `DcMotorScenario.validate`). `load_scenario` does all three
+and returns a `LoadedScenario` that the runner uses as it is.
 """
 
+import collections.abc
 import dataclasses
 import math
 import typing
 from pathlib import Path
-from typing import List
+from typing import Any, List, Optional
 
 import yaml
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.switching_gains import SwitchingGainConfig, make_gain_law
-from drake_polish.station import StationConfig
+from drake_polish.errors import ScenarioError
+from drake_polish.station import StationConfig, arm_joint_count
 from drake_polish.systems.force_filter import ForceSensorFilterConfig
 from drake_polish.systems.home_task import HomeConfigurationTaskConfig
 from drake_polish.systems.reference import ReferencePathConfig
@@ -27,6 +34,11 @@ from drake_polish.systems.supervisor import SupervisorConfig
 from drake_polish.systems.sliding_mode_task import SlidingModeForceTaskConfig
 from drake_polish.systems.tracking_task import TrackingTaskConfig
 
+__all__ = ["ControllerConfig", "PhaseConfig", "PolishingScenario", "LoadedScenario",
+           "ScenarioError", "SCENARIO_KINDS", "load_scenario", "load_polishing_scenario",
+           "check_polishing_scenario", "validate_polishing_scenario", "read_scenario_data",
+           "typed_from_data", "scenario_kind"]
+
 
 @dataclasses.dataclass
 class ControllerConfig:
@@ -34,8 +46,9 @@ class ControllerConfig:
 
     Attributes:
         period: Ts (s), the period of every control system; a whole multiple of the plant
-            step. The `period` fields of level1 and level2 are set from it.
-        sensor_filter: the 73 Hz first-order filter (its time step is the plant's).
+            step.
+        sensor_filter: the 73 Hz first-order filter (it runs at the sensor's rate: the
+            plant step in simulation).
         level1: the sliding-mode force task and its approach phase.
         switching_gain: the switching-gain law (FSG, M1-M5) of Level 1.
         level2: reference tracking.
@@ -108,12 +121,88 @@ CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "point")
 
 
-class ScenarioError(ValueError):
-    """A scenario that cannot run; the message names the file, the key and the value."""
+@dataclasses.dataclass
+class LoadedScenario:
+    """A scenario that passed the schema and its rules, ready to run.
+
+    Attributes:
+        kind: "polishing" or "dc_motor".
+        scenario: the PolishingScenario or DcMotorScenario.
+        source: where it came from (a file name, or "" for one built in code).
+        warnings: what runs but breaks a guideline (Section 6 rules allowed by the file).
+    """
+    kind: str
+    scenario: Any
+    source: str = ""
+    warnings: List[str] = dataclasses.field(default_factory=list)
 
 
-def _fields(schema):
-    """{name: type} of a dataclass or of a Drake config struct (its __fields__)."""
+# ---------------------------------------------------------------------------------------
+# Reading: YAML text -> plain data -> typed (Drake's yaml_load_typed is the schema).
+
+def read_scenario_data(path: Path) -> dict:
+    """The scenario file as plain data (a mapping), read and parsed once."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError("no such scenario file", file=path)
+    try:
+        data = yaml_load(filename=str(path))
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"not a YAML file (not text: {e.reason})", file=path) from e
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"not valid YAML ({str(e).splitlines()[0]})", file=path) from e
+    if not isinstance(data, dict):
+        raise ScenarioError(f"a scenario must be a YAML mapping of keys, got "
+                            f"{type(data).__name__}", file=path)
+    return data
+
+
+def data_kind(data: dict, source: str = "") -> str:
+    """The `kind` of scenario data ("polishing" when absent)."""
+    kind = data.get("kind", "polishing")
+    if kind not in SCENARIO_KINDS:
+        raise ScenarioError(f"{kind!r} is not a scenario kind (choose "
+                            f"{' or '.join(SCENARIO_KINDS)})", file=source, key="kind",
+                            value=kind)
+    return kind
+
+
+def scenario_kind(path: Path) -> str:
+    """The `kind` of a scenario file ("polishing" when absent)."""
+    return data_kind(read_scenario_data(path), str(path))
+
+
+# Keys a file may not set because they follow from another one.
+DERIVED_KEYS = {
+    "controller.level1.period": "controller.period",
+    "controller.level2.period": "controller.period",
+    "controller.sensor_filter.time_step": "station.plant.time_step",
+}
+
+
+def typed_from_data(data: dict, schema, source: str = ""):
+    """`data` loaded into `schema` by yaml_load_typed; ScenarioError naming the key if not."""
+    try:
+        return _drake_load(schema, data)
+    except Exception as error:  # Drake raises RuntimeError, ValueError or AssertionError.
+        key, value, reason = _locate_problem(data, schema, "") or (
+            None, None, _first_line(error))
+        if key in DERIVED_KEYS:
+            reason = f"not settable: it follows from {DERIVED_KEYS[key]}"
+        raise ScenarioError(reason, file=source, key=key, value=value) from error
+
+
+def _drake_load(schema, data):
+    return yaml_load_typed(schema=schema, data=yaml_dump(data))
+
+
+def _first_line(error: Exception) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__
+
+
+def _field_types(schema) -> Optional[dict]:
+    """{name: type} of a dataclass or of a Drake config struct (its __fields__), else None."""
     if dataclasses.is_dataclass(schema):
         return typing.get_type_hints(schema)
     fields = getattr(schema, "__fields__", None)
@@ -122,117 +211,119 @@ def _fields(schema):
     return None
 
 
-def _type_name(t) -> str:
-    return getattr(t, "__name__", None) or str(t).replace("typing.", "")
+def _unwrap_optional(t):
+    if typing.get_origin(t) is typing.Union:
+        args = [a for a in typing.get_args(t) if a is not type(None)]
+        if len(args) == 1:
+            return args[0], True
+    return t, False
 
 
-def check_yaml_against_schema(data, schema, path: str = ""):
-    """The first mismatch between parsed YAML `data` and `schema`, as "key: problem", or None.
-
-    Names the dotted key and the offending value, which Drake's own errors do not always do.
-    """
-    origin = typing.get_origin(schema)
-    args = typing.get_args(schema)
-    where = path or "(top level)"
-    if origin is typing.Union:  # Optional[X]
-        if data is None and type(None) in args:
-            return None
-        schema = next(a for a in args if a is not type(None))
-        return check_yaml_against_schema(data, schema, path)
+def _describe(t) -> str:
+    names = {float: "a number", int: "a whole number", bool: "true or false", str: "a string"}
+    if t in names:
+        return names[t]
+    origin = typing.get_origin(t)
     if origin in (list, typing.List):
-        if not isinstance(data, list):
-            return f"{where}: {data!r} should be a list"
-        for i, item in enumerate(data):
-            problem = check_yaml_against_schema(item, args[0] if args else object, f"{path}[{i}]")
+        return "a list"
+    if origin in (dict, collections.abc.Mapping):
+        return "a mapping"
+    return f"a mapping of {getattr(t, '__name__', str(t))} fields"
+
+
+def _accepts(t, value) -> bool:
+    """Whether yaml_load_typed takes `value` as a `t` (asked of a one-field holder)."""
+    default = t() if _field_types(t) is not None else None
+    holder = dataclasses.make_dataclass("_Holder", [("v", t, dataclasses.field(
+        default_factory=lambda: default))])
+    try:
+        _drake_load(holder, {"v": value})
+        return True
+    except Exception:  # whatever Drake refuses it with
+        return False
+
+
+def _locate_problem(value, t, path):
+    """(dotted key, value, reason) of the first part of `value` that yaml_load_typed refuses
+    as a `t`, or None. Only Drake's loader judges; this walks the schema to name the key."""
+    t, optional = _unwrap_optional(t)
+    if value is None and optional:
+        return None
+    where = path or "(top level)"
+    fields = _field_types(t)
+    if fields is not None:
+        if not isinstance(value, collections.abc.Mapping):
+            return where, value, f"{value!r} should be {_describe(t)}"
+        for key, item in value.items():
+            full = f"{path}.{key}" if path else str(key)
+            if key not in fields:
+                return full, None, f"unknown key (known here: {', '.join(sorted(fields))})"
+            problem = _locate_problem(item, fields[key], full)
             if problem:
                 return problem
         return None
-    if schema is float:
-        if isinstance(data, bool) or not isinstance(data, (int, float)):
-            return f"{where}: {data!r} should be a number"
+    origin, args = typing.get_origin(t), typing.get_args(t)
+    if origin in (list, typing.List):
+        if not isinstance(value, list):
+            return where, value, f"{value!r} should be a list"
+        for i, item in enumerate(value):
+            problem = _locate_problem(item, args[0], f"{path}[{i}]")
+            if problem:
+                return problem
         return None
-    if schema is int:
-        if isinstance(data, bool) or not isinstance(data, int):
-            return f"{where}: {data!r} should be a whole number"
+    if origin in (dict, collections.abc.Mapping):
+        if not isinstance(value, collections.abc.Mapping):
+            return where, value, f"{value!r} should be a mapping"
+        for key, item in value.items():
+            problem = _locate_problem(item, args[1], f"{path}.{key}")
+            if problem:
+                return problem
         return None
-    if schema is bool:
-        return None if isinstance(data, bool) else f"{where}: {data!r} should be true or false"
-    if schema is str:
-        return None if isinstance(data, str) else f"{where}: {data!r} should be a string"
-    fields = _fields(schema)
-    if fields is None:
+    if _accepts(t, value):
         return None
-    if not isinstance(data, dict):
-        return f"{where}: {data!r} should be a mapping of {_type_name(schema)} fields"
-    for key, value in data.items():
-        if key not in fields:
-            known = ", ".join(sorted(fields))
-            return f"{(path + '.') if path else ''}{key}: unknown key (known here: {known})"
-        problem = check_yaml_against_schema(value, fields[key], f"{path}.{key}" if path else key)
-        if problem:
-            return problem
-    return None
+    return where, value, f"{value!r} should be {_describe(t)}"
 
 
-def load_yaml_typed(path: Path, schema):
-    """yaml_load_typed with errors turned into ScenarioError naming the file, key and value."""
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"{path}: no such scenario file")
-    data = _read_yaml_mapping(path)
-    problem = check_yaml_against_schema(data, schema)
-    if problem:
-        raise ScenarioError(f"{path}: {problem}")
-    try:
-        return yaml_load_typed(schema=schema, filename=str(path))
-    except Exception as e:  # Drake raises RuntimeError for schema and YAML errors.
-        message = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise ScenarioError(f"{path}: {message}") from e
+# ---------------------------------------------------------------------------------------
+# Loading: one entry for every kind.
+
+def load_scenario(path: Path) -> LoadedScenario:
+    """Reads, types and checks a scenario file of any kind (ScenarioError if it cannot run)."""
+    return scenario_from_data(read_scenario_data(path), str(path))
 
 
-def _read_yaml_mapping(path: Path) -> dict:
-    try:
-        data = yaml.safe_load(path.read_text())
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not a YAML file (not text: {e.reason})") from e
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from e
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{path}: a scenario must be a YAML mapping of keys, got "
-                            f"{type(data).__name__}")
-    return data
-
-
-def scenario_kind(path: Path) -> str:
-    """The `kind` of a scenario file ("polishing" when absent).
-
-    The only key read before the schema is known; everything else is checked by the schema.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"{path}: no such scenario file")
-    kind = _read_yaml_mapping(path).get("kind", "polishing")
-    if kind not in SCENARIO_KINDS:
-        raise ScenarioError(f"{path}: kind: {kind!r} is not a scenario kind (choose "
-                            f"{' or '.join(SCENARIO_KINDS)})")
-    return kind
+def scenario_from_data(data: dict, source: str = "") -> LoadedScenario:
+    """Types and checks scenario data of any kind (a file's, or a sweep's resolved run)."""
+    kind = data_kind(data, source)
+    if kind == "dc_motor":
+        from drake_polish.dc_motor_study import DcMotorScenario
+        scenario = typed_from_data(data, DcMotorScenario, source)
+        try:
+            scenario.validate()
+        except ValueError as error:
+            raise ScenarioError(str(error), file=source) from error
+        return LoadedScenario(kind, scenario, source, [])
+    scenario = typed_from_data(data, PolishingScenario, source)
+    return LoadedScenario(kind, scenario, source, check_polishing_scenario(scenario, source))
 
 
 def load_polishing_scenario(path: Path) -> PolishingScenario:
-    """Loads and validates a polishing scenario file (ScenarioError if it cannot run)."""
-    scenario = load_yaml_typed(path, PolishingScenario)
-    validate_polishing_scenario(scenario, str(path))
-    return scenario
+    """Loads and checks a polishing scenario file (ScenarioError if it cannot run)."""
+    loaded = load_scenario(path)
+    if loaded.kind != "polishing":
+        raise ScenarioError(f"{loaded.kind!r} is not a polishing scenario", file=path,
+                            key="kind", value=loaded.kind)
+    return loaded.scenario
 
 
-def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -> List[str]:
+# ---------------------------------------------------------------------------------------
+# The polishing scenario's cross-field rules.
+
+def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> List[str]:
     """Raises ScenarioError (naming the file, key and value) for a scenario that cannot run;
     returns warnings for what runs but breaks a guideline."""
-    where = f"{source}: " if source else ""
-    warnings = []
-
     def fail(key, value, why):
-        raise ScenarioError(f"{where}{key}: {value!r} {why}")
+        raise ScenarioError(f"{value!r} {why}", file=source, key=key, value=value)
 
     if scenario.kind != "polishing":
         fail("kind", scenario.kind, "is not a polishing scenario")
@@ -240,6 +331,42 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
         fail("duration", scenario.duration, "must be a finite number > 0 s")
     if not 0 <= scenario.seed < 2 ** 32:
         fail("seed", scenario.seed, "must be a whole number in [0, 2^32)")
+    _check_plant_and_rates(scenario, fail)
+    if not 0 <= scenario.controller.rcond < 1:
+        fail("controller.rcond", scenario.controller.rcond, "must lie in [0, 1)")
+    try:
+        make_gain_law(scenario.controller.switching_gain, 3)  # e.g. one weight per constraint
+    except ValueError as e:
+        raise ScenarioError(str(e), file=source, key="controller.switching_gain") from e
+    for key, config in (("controller.level1", scenario.controller.level1),
+                        ("controller.level2", scenario.controller.level2),
+                        ("controller.level3", scenario.controller.level3),
+                        ("reference", scenario.reference),
+                        ("station.plate_support", scenario.station.plate_support),
+                        ("supervisor", scenario.supervisor),
+                        ("faults", scenario.faults),
+                        ("station.servo", scenario.station.servo),
+                        ("station.sensor", scenario.station.sensor)):
+        try:
+            config.validate()
+        except ValueError as e:
+            raise ScenarioError(str(e), file=source, key=key) from e
+    if not scenario.recording_fps > 0:
+        fail("recording_fps", scenario.recording_fps, "must be > 0")
+    n = arm_joint_count()
+    for key, q in (("station.q_initial", scenario.station.q_initial),
+                   ("controller.level3.q0", scenario.controller.level3.q0)):
+        if len(q) != n:
+            fail(key, list(q), f"needs {n} joint angles")
+    try:
+        ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
+    except Exception as e:  # Drake raises RuntimeError naming the bad value.
+        raise ScenarioError(_first_line(e), file=source, key="simulator") from e
+    return _check_design_rules(scenario, source)
+
+
+def _check_plant_and_rates(scenario: PolishingScenario, fail):
+    """The plant's contact settings, its step, the control period and the filter's cutoff."""
     plant = scenario.station.plant
     if plant.discrete_contact_approximation not in CONTACT_APPROXIMATIONS:
         fail("station.plant.discrete_contact_approximation", plant.discrete_contact_approximation,
@@ -248,7 +375,7 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
     if plant.contact_model not in CONTACT_MODELS:
         fail("station.plant.contact_model", plant.contact_model,
              f"is not one of {', '.join(CONTACT_MODELS)}")
-    h = scenario.station.plant.time_step
+    h = plant.time_step
     if not h > 0:
         fail("station.plant.time_step", h, "must be > 0 s (a discrete plant)")
     Ts = scenario.controller.period
@@ -261,48 +388,22 @@ def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -
     if not 0 < cutoff < 0.5 / h:
         fail("controller.sensor_filter.cutoff_hz", cutoff,
              f"must lie in (0, {0.5 / h:g}) Hz, below the Nyquist frequency of the plant step")
-    if not 0 <= scenario.controller.rcond < 1:
-        fail("controller.rcond", scenario.controller.rcond, "must lie in [0, 1)")
-    try:
-        make_gain_law(scenario.controller.switching_gain, 3)  # e.g. one weight per constraint
-    except ValueError as e:
-        raise ScenarioError(f"{where}controller.switching_gain: {e}") from e
-    for key, config in (("controller.switching_gain", scenario.controller.switching_gain),
-                        ("controller.level1", scenario.controller.level1),
-                        ("controller.level2", scenario.controller.level2),
-                        ("controller.level3", scenario.controller.level3),
-                        ("reference", scenario.reference),
-                        ("station.plate_support", scenario.station.plate_support),
-                        ("supervisor", scenario.supervisor),
-                        ("faults", scenario.faults),
-                        ("station.servo", scenario.station.servo),
-                        ("station.sensor", scenario.station.sensor)):
-        try:
-            config.validate()
-        except ValueError as e:
-            raise ScenarioError(f"{where}{key}: {e}") from e
-    if not scenario.recording_fps > 0:
-        fail("recording_fps", scenario.recording_fps, "must be > 0")
-    if len(scenario.station.q_initial) != 7:
-        fail("station.q_initial", list(scenario.station.q_initial), "needs 7 joint angles")
-    if len(scenario.controller.level3.q0) != 7:
-        fail("controller.level3.q0", list(scenario.controller.level3.q0), "needs 7 joint angles")
-    try:
-        ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
-    except Exception as e:  # Drake raises RuntimeError naming the bad value.
-        raise ScenarioError(f"{where}simulator: {str(e).splitlines()[0]}") from e
-    warnings += _check_design_rules(scenario, where)
-    return warnings
+
+
+def validate_polishing_scenario(scenario: PolishingScenario, source: str = "") -> List[str]:
+    """The same as check_polishing_scenario (the name earlier releases used)."""
+    return check_polishing_scenario(scenario, source)
 
 
 class _Nothing(LeafSystem):
     """A system with nothing in it, to try a SimulatorConfig on."""
 
 
-def _check_design_rules(scenario: PolishingScenario, where: str) -> List[str]:
+def _check_design_rules(scenario: PolishingScenario, source: str) -> List[str]:
     """Section 6's frequency rules: refused, or warnings if allow_design_rule_violations."""
     from drake_polish.core.design import Severity, check_design
     ctrl = scenario.controller
+    where = f"{source}: " if source else ""
     violations = check_design(
         ctrl.period, ctrl.sensor_filter.cutoff_hz, DESIGN_F_RC_HZ, list(ctrl.level1.kc),
         ctrl.level2.k_tv, ctrl.level2.k_tp, ctrl.level3.k3v, ctrl.level3.k3p,
@@ -312,8 +413,9 @@ def _check_design_rules(scenario: PolishingScenario, where: str) -> List[str]:
                 if v.severity != Severity.ERROR]
     if errors and not ctrl.allow_design_rule_violations:
         v = errors[0]
-        raise ScenarioError(f"{where}controller: Section 6 rule {v.rule} is broken: {v.message} "
-                            f"(set controller.allow_design_rule_violations: true to run anyway)")
+        raise ScenarioError(f"Section 6 rule {v.rule} is broken: {v.message} (set "
+                            f"controller.allow_design_rule_violations: true to run anyway)",
+                            file=source, key="controller")
     warnings += [f"{where}Section 6 rule {v.rule} is broken (allowed): {v.message}"
                  for v in errors]
     return warnings

@@ -43,6 +43,7 @@ Imperfections the controller must tolerate, with their magnitudes:
 """
 
 import dataclasses
+import functools
 from typing import List
 
 import numpy as np
@@ -56,7 +57,7 @@ from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (Adder, ConstantVectorSource, Gain, LinearSystem,
-                                        RandomSource, Saturation)
+                                        RandomSource, Saturation, SharedPointerSystem)
 
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.model_paths import ARM_DIRECTIVES, CELL_DIRECTIVES, ConfigureParser
@@ -70,9 +71,6 @@ TCP_FRAME = "tcp"
 BASE_FRAME = "base"
 PLATE_THICKNESS = 0.003
 PLATE_CONTACT_DEPTH = 0.02  # the plate's compliant collision box (models/scene/plate.sdf)
-_KEEP_ALIVE = {}
-
-
 
 
 @dataclasses.dataclass
@@ -134,6 +132,27 @@ def MakeArmPlant(time_step: float = 0.0) -> MultibodyPlant:
     return plant
 
 
+def arm_joints(plant: MultibodyPlant):
+    """The arm's actuated joints in actuator order (Sawyer: right_j0 ... right_j6): the one
+    place that knows which joints the controller commands. `plant` must be finalized."""
+    arm = plant.GetModelInstanceByName(ARM_MODEL)
+    return [plant.get_joint_actuator(a).joint() for a in plant.GetJointActuatorIndices(arm)]
+
+
+@functools.lru_cache(maxsize=1)
+def arm_joint_count() -> int:
+    """The number of joints the controller commands (7 for Sawyer), from the arm model."""
+    return len(arm_joints(MakeArmPlant()))
+
+
+def arm_limits(plant: MultibodyPlant):
+    """(q_lower, q_upper, v_limit) of the arm's joints (rad, rad/s), from the model."""
+    joints = arm_joints(plant)
+    return (np.array([j.position_lower_limits()[0] for j in joints]),
+            np.array([j.position_upper_limits()[0] for j in joints]),
+            np.array([j.velocity_upper_limits()[0] for j in joints]))
+
+
 def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
     """(kp, kd) per joint: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω at configuration q.
 
@@ -144,7 +163,7 @@ def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
     context = arm_plant.CreateDefaultContext()
     arm_plant.SetPositions(context, q)
     M = np.diag(arm_plant.CalcMassMatrix(context))
-    b = np.array([arm_plant.GetJointByName(f"right_j{i}").default_damping() for i in range(7)])
+    b = np.array([j.default_damping() for j in arm_joints(arm_plant)])
     w = 2 * np.pi * config.pd_frequency_hz
     return M * w * w + b * w, 2 * config.pd_damping_ratio * M * w
 
@@ -173,80 +192,31 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     load_cell(plant)
     arm = plant.GetModelInstanceByName(ARM_MODEL)
+    arm_plant = MakeArmPlant()
+    joints = arm_joints(arm_plant)
     q_initial = np.asarray(config.q_initial, dtype=float)
-    if q_initial.shape != (7,):
-        raise ValueError(f"q_initial needs 7 joint angles, got {q_initial.size}")
+    if q_initial.shape != (len(joints),):
+        raise ValueError(f"q_initial needs {len(joints)} joint angles, got {q_initial.size}")
 
     # The joint servo's PD acts as the plant's PD-controlled actuators: implicit in the
     # SAP solver, stable in stiff contact at the plant step (an explicit PD at 40 Hz and
     # 2 ms rings at the Nyquist frequency once the tool touches the plate).
-    arm_plant = MakeArmPlant()
     kp, kd = joint_pd_gains(arm_plant, q_initial, config.servo)
-    for i in range(7):
+    for i, joint in enumerate(joints):
         # Before Finalize, look the actuators up by name (index lists are not built yet).
-        index = plant.GetJointActuatorByName(f"right_j{i}", arm).index()
+        index = plant.GetJointActuatorByName(joint.name(), arm).index()
         plant.get_mutable_joint_actuator(index).set_controller_gains(
             PdControllerGains(p=kp[i], d=kd[i]))
     plant.Finalize()
     plant.SetDefaultPositions(arm, q_initial)
     _filter_collisions(plant, scene_graph)
 
-    n = plant.num_velocities(arm)
-    tool_frame = plant.GetFrameByName(TCP_FRAME)
-    time_step = config.plant.time_step
-    if time_step <= 0:
+    if config.plant.time_step <= 0:
         raise ValueError("the station needs a discrete plant (plant.time_step > 0)")
 
-    # Joint servo: velocity limits, servo lag, integration to the position target.
-    v_limit = np.array([plant.get_joint(plant.get_joint_actuator(a).joint().index())
-                        .velocity_upper_limits()[0] for a in plant.GetJointActuatorIndices(arm)])
-    saturation = builder.AddNamedSystem("velocity_limits", Saturation(-v_limit, v_limit))
-    servo = builder.AddNamedSystem(
-        "joint_servo", _servo_lag_integrator(n, time_step, config.servo.servo_lag_hz,
-                                             q_initial))
-    builder.Connect(saturation.get_output_port(), servo.get_input_port())
-    builder.ExportInput(saturation.get_input_port(), "qdot_command")
-    builder.Connect(servo.get_output_port(), plant.get_desired_state_input_port(arm))
-    # Gravity compensation feeds forward; the PD acts inside the plant's solver, and the
-    # plant clips the sum to the effort limits.
-    if config.servo.gravity_compensation:
-        gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
-            arm_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
-        builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
-        builder.Connect(gravity.get_output_port_generalized_force(),
-                        plant.get_actuation_input_port(arm))
-    else:
-        zero = builder.AddNamedSystem("no_gravity_compensation", ConstantVectorSource(np.zeros(n)))
-        builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(arm))
-
-    # Wrist sensor and its noise.
-    weld = _sensor_weld(plant)
-    sensor = builder.AddNamedSystem(
-        "ft_sensor", ForceTorqueSensor(plant, weld, tool_frame, config.sensor))
-    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
-    noise = builder.AddNamedSystem(
-        "sensor_noise", RandomSource(RandomDistribution.kGaussian, 6, time_step))
-    noise_std = np.array([config.sensor.force_noise_std] * 3 + [config.sensor.torque_noise_std] * 3)
-    noise_gain = builder.AddNamedSystem("sensor_noise_std", Gain(noise_std))
-    noisy = builder.AddNamedSystem("sensor_adder", Adder(2, 6))
-    builder.Connect(noise.get_output_port(), noise_gain.get_input_port())
-    builder.Connect(noise_gain.get_output_port(), noisy.get_input_port(1))
-    builder.Connect(sensor.get_output_port(), noisy.get_input_port(0))
-    builder.ExportOutput(noisy.get_output_port(), "wrench")
-    builder.ExportOutput(sensor.get_output_port(), "wrench_true")
-
-    # Plate support.
-    plate_body = plant.GetBodyByName(PLATE_MODEL)
-    support = builder.AddNamedSystem("plate_support", PlateSupport(
-        plant, plate_body, tool_frame, plate_rest_pose(plant), config.plate_support))
-    builder.Connect(plant.get_body_poses_output_port(), support.GetInputPort("body_poses"))
-    builder.Connect(plant.get_state_output_port(plate_body.model_instance()),
-                    support.GetInputPort("plate_state"))
-    builder.Connect(support.GetOutputPort("spatial_forces"),
-                    plant.get_applied_spatial_force_input_port())
-    builder.ExportOutput(support.GetOutputPort("support_state"), "support_state")
-
+    _AddJointServo(builder, plant, arm_plant, config.servo, q_initial)
+    _AddWristSensor(builder, plant, config.sensor)
+    _AddPlateSupport(builder, plant, config.plate_support)
     builder.ExportOutput(plant.get_state_output_port(arm), "arm_state")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
@@ -257,8 +227,67 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
             role=Role.kIllustration, publish_period=visualization_period))
     station = builder.Build()
     station.set_name("station")
-    _KEEP_ALIVE[id(station)] = arm_plant  # InverseDynamics refers to it
     return station
+
+
+def _AddJointServo(builder, plant, arm_plant, servo: JointServoConfig, q_initial):
+    """Sawyer's joint velocity servo: velocity limits, servo lag, integration to the
+    position target of the plant's PD actuators, and gravity compensation."""
+    arm = plant.GetModelInstanceByName(ARM_MODEL)
+    n = plant.num_velocities(arm)
+    _, _, v_limit = arm_limits(plant)
+    saturation = builder.AddNamedSystem("velocity_limits", Saturation(-v_limit, v_limit))
+    lag = builder.AddNamedSystem("joint_servo", _servo_lag_integrator(
+        n, plant.time_step(), servo.servo_lag_hz, q_initial))
+    builder.Connect(saturation.get_output_port(), lag.get_input_port())
+    builder.ExportInput(saturation.get_input_port(), "qdot_command")
+    builder.Connect(lag.get_output_port(), plant.get_desired_state_input_port(arm))
+    # Gravity compensation feeds forward; the PD acts inside the plant's solver, and the
+    # plant clips the sum to the effort limits.
+    if servo.gravity_compensation:
+        # InverseDynamics keeps only a pointer to arm_plant: the diagram owns it.
+        SharedPointerSystem.AddToBuilder(builder, arm_plant)
+        gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
+            arm_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        builder.Connect(plant.get_state_output_port(arm), gravity.get_input_port_estimated_state())
+        builder.Connect(gravity.get_output_port_generalized_force(),
+                        plant.get_actuation_input_port(arm))
+    else:
+        zero = builder.AddNamedSystem("no_gravity_compensation", ConstantVectorSource(np.zeros(n)))
+        builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(arm))
+
+
+def _AddWristSensor(builder, plant, sensor_config: ForceTorqueSensorConfig):
+    """The wrist F/T sensor and its seeded noise: outputs wrench (noisy) and wrench_true."""
+    sensor = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(
+        plant, _sensor_weld(plant), plant.GetFrameByName(TCP_FRAME), sensor_config))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    noise = builder.AddNamedSystem(
+        "sensor_noise", RandomSource(RandomDistribution.kGaussian, 6, plant.time_step()))
+    noise_std = np.array([sensor_config.force_noise_std] * 3
+                         + [sensor_config.torque_noise_std] * 3)
+    noise_gain = builder.AddNamedSystem("sensor_noise_std", Gain(noise_std))
+    noisy = builder.AddNamedSystem("sensor_adder", Adder(2, 6))
+    builder.Connect(noise.get_output_port(), noise_gain.get_input_port())
+    builder.Connect(noise_gain.get_output_port(), noisy.get_input_port(1))
+    builder.Connect(sensor.get_output_port(), noisy.get_input_port(0))
+    builder.ExportOutput(noisy.get_output_port(), "wrench")
+    builder.ExportOutput(sensor.get_output_port(), "wrench_true")
+
+
+def _AddPlateSupport(builder, plant, support_config: PlateSupportConfig):
+    """The plate's support (PlateSupport) applying its forces to the plate."""
+    plate_body = plant.GetBodyByName(PLATE_MODEL)
+    support = builder.AddNamedSystem("plate_support", PlateSupport(
+        plant, plate_body, plant.GetFrameByName(TCP_FRAME), plate_rest_pose(plant),
+        support_config))
+    builder.Connect(plant.get_body_poses_output_port(), support.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(plate_body.model_instance()),
+                    support.GetInputPort("plate_state"))
+    builder.Connect(support.GetOutputPort("spatial_forces"),
+                    plant.get_applied_spatial_force_input_port())
+    builder.ExportOutput(support.GetOutputPort("support_state"), "support_state")
 
 
 def plate_rest_pose(plant: MultibodyPlant) -> RigidTransform:

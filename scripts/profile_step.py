@@ -18,6 +18,7 @@ from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.model_paths import scenarios_dir
 from drake_polish.scenario import load_polishing_scenario
 from drake_polish.systems import ft_sensor, plate_support
+from drake_polish.systems.timing import TickTimer
 
 
 def _timed(cls, name, totals, key):
@@ -48,11 +49,12 @@ def main():
     built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
     simulator.AdvanceTo(args.t0)
     totals.update(support=0.0, sensor=0.0)
-    ticks_before = built.timer.tick_durations_us().size
+    timer = TickTimer(scenario.controller.period)
     start = time.perf_counter()
-    simulator.AdvanceTo(args.t1)
+    with timer.installed():
+        simulator.AdvanceTo(args.t1)
     wall = time.perf_counter() - start
-    ticks = built.timer.tick_durations_us()[ticks_before:]
+    ticks = timer.tick_durations_us()
     steps = (args.t1 - args.t0) / scenario.station.plant.time_step
     per_step = {key: value / steps * 1e6 for key, value in totals.items()}
     control = ticks.sum() / steps

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_polish.systems.plate_support import SupportState
+
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -28,7 +30,7 @@ def main():
     t = log["time"]
     Ts = float(np.median(np.diff(t)))
     window = (t > args.t0) & (t < args.t1)
-    k = log["support_state"][6]
+    k = SupportState(log["support_state"]).stiffness
     yield_speed = np.abs(np.gradient(args.force / k, Ts))
     n = max(1, int(round(0.2 / Ts)))
     z = np.convolve(log["pose"][2], np.ones(n) / n, mode="same")

@@ -7,6 +7,7 @@ import pytest
 from drake_polish.cli import packaged_scenarios_dir
 from drake_polish.runner import run_polishing_scenario
 from drake_polish.scenario import load_polishing_scenario
+from drake_polish.systems.ground_truth import GroundTruthView
 
 
 def run(name, tmp_path_factory, duration=None):
@@ -99,7 +100,7 @@ def test_supervisor_stops_the_robot_when_the_plate_jumps(tmp_path_factory):
     assert 10.0 <= metrics["t_abort"] < 10.2
     log = np.load(out / "log.npz")
     t, Fz = log["time"], log["wrench"][2]
-    depth_mm = -log["truth"][2] * 1e3  # TCP below the plate's surface
+    depth_mm = -GroundTruthView(log["truth"]).tcp_in_plate_z * 1e3  # below the surface
     assert depth_mm.max() < 5.0  # the tool never goes through the plate
     after = t > metrics["t_abort"] + scenario.supervisor.retract_time
     assert np.abs(Fz[after]).max() < 1.0  # backed off: no press left

@@ -28,8 +28,8 @@ def test_default_coefficient_is_exp_minus_2pi_f_h():
 
 def test_one_update_is_a_y0_plus_one_minus_a_u():
     """One discrete update gives y1 = a·y0 + (1-a)·u channel by channel."""
-    config = ForceSensorFilterConfig(cutoff_hz=20.0, time_step=0.001)
-    system = ForceSensorFilter(config)
+    config = ForceSensorFilterConfig(cutoff_hz=20.0)
+    system = ForceSensorFilter(config, time_step=0.001)
     a = math.exp(-2 * math.pi * 20.0 * 0.001)
     context = system.CreateDefaultContext()
     y0 = np.array([1.0, -2.0, -15.0, 0.3, -0.4, 0.05])
@@ -57,7 +57,7 @@ def test_output_is_the_state_with_one_step_of_delay():
 
 def test_update_period_is_the_plant_step():
     """The filter updates every time_step (the plant rate) from t = 0."""
-    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=73.0, time_step=0.0015))
+    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=73.0), time_step=0.0015)
     attribute = system.GetUniquePeriodicDiscreteUpdateAttribute()
     assert attribute.period_sec() == 0.0015
     assert attribute.offset_sec() == 0.0
@@ -66,7 +66,7 @@ def test_update_period_is_the_plant_step():
 def test_step_response_reaches_63_percent_after_one_time_constant():
     """A unit step first reaches 1 - 1/e (63.2 %) within one step of t = 1/(2π f)."""
     f, h = 5.0, 0.001
-    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=f, time_step=h))
+    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=f), time_step=h)
     context = system.CreateDefaultContext()
     system.get_input_port().FixValue(context, np.ones(6))
     target = 1.0 - math.exp(-1.0)
@@ -89,14 +89,14 @@ def test_step_response_reaches_63_percent_after_one_time_constant():
 def test_cutoff_at_or_above_nyquist_raises(cutoff_hz):
     """A cutoff at or above the Nyquist frequency 1/(2h) = 250 Hz at h = 2 ms raises ValueError."""
     with pytest.raises(ValueError):
-        ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=cutoff_hz, time_step=0.002))
+        ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=cutoff_hz), time_step=0.002)
     with pytest.raises(ValueError):
         low_pass_coefficient(cutoff_hz, 0.002)
 
 
 def test_cutoff_just_below_nyquist_is_accepted():
     """A cutoff just below Nyquist (249.9 Hz at 2 ms) builds, with a = exp(-2π f h)."""
-    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=249.9, time_step=0.002))
+    system = ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=249.9), time_step=0.002)
     assert system.coefficient == pytest.approx(math.exp(-2 * math.pi * 249.9 * 0.002), rel=1e-14)
 
 
@@ -105,4 +105,4 @@ def test_cutoff_just_below_nyquist_is_accepted():
 def test_nonpositive_cutoff_or_time_step_raises(cutoff_hz, time_step):
     """A cutoff or time step that is not positive raises ValueError."""
     with pytest.raises(ValueError):
-        ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=cutoff_hz, time_step=time_step))
+        ForceSensorFilter(ForceSensorFilterConfig(cutoff_hz=cutoff_hz), time_step=time_step)

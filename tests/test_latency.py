@@ -1,13 +1,11 @@
 """The latency test: from the force read to the velocity command, the controller of
 MakePolishingDiagram adds no sample beyond the one of the paper's loop (Section 7).
 
-Arrangement. The controller part of MakePolishingDiagram is rebuilt here without the plant:
-the same systems, built from the same ControllerConfig as diagram.py builds them, wired the
-same way, with the station's two outputs the controller reads replaced by sources: the
-wrench by a step (a zero-order-hold TrajectorySource, sampled by the ForceSensorFilter at
-the plant step h) and the arm state by a constant (the paper's q0 at rest).
-`test_chain_is_wired_as_make_polishing_diagram` checks this copy against the connection
-map of the real diagram, so the latency shown here is the real diagram's.
+Arrangement. The real controller diagram (MakePolishingController, the one
+MakePolishingDiagram connects to the station) is driven through its two inputs: the wrench
+by a step (a zero-order-hold TrajectorySource, sampled by the controller's ForceSensorFilter
+at the sensor period h) and the arm state by a constant (the paper's q0 at rest). What is
+read is its qdot_command output, the command the station receives.
 
 Drake's event semantics: every periodic update at t_k runs at the start of the step from
 t_k, all from the state before t_k; outputs are read after AdvanceTo(t). So a force step at
@@ -25,19 +23,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_polish.diagram import AddPolishingController, MakePolishingDiagram, _communication_delay
+from drake_polish.controller import AddPolishingController, PolishingControllerConfig
+from drake_polish.diagram import MakePolishingDiagram
 from drake_polish.scenario import PolishingScenario
-from drake_polish.systems.force_filter import ForceSensorFilter
+from drake_polish.systems.supervisor import SupervisorStatus
 
 H = 0.002   # plant step
 TS = 0.02   # control period
-CONTROLLER_SYSTEMS = ("force_filter", "tool_kinematics", "level1_sliding_mode",
-                      "switching_gain_adapter", "reference_path", "level2_tracking",
-                      "level3_home", "task_priority_solver", "velocity_integrator",
-                      "communication_delay")
-# The sources that stand here for the station outputs the controller reads.
-STATION_STANDINS = {("station_wrench", "y0"): ("station", "wrench"),
-                    ("station_arm_state", "y0"): ("station", "arm_state")}
 NO_CONTACT = np.zeros(6)
 PRESS = np.array([0.3, -0.2, -40.0, 0.02, -0.01, 0.0])  # one filter sample: |Fz| = 24 N > 15 N
 
@@ -54,43 +46,31 @@ def scenario(approach_speed=None, communication_delay_samples=0):
 
 
 def make_controller_chain(scn, wrench_before, wrench_after, step_time, extra_hold=False):
-    """The controller of MakePolishingDiagram(scn), fed a wrench step and a constant arm state.
+    """MakePolishingDiagram's controller for `scn`, fed a wrench step and a constant arm state.
 
-    Output port qdot_command: what MakePolishingDiagram sends to the station's qdot_command,
-    optionally through one extra ZeroOrderHold of period Ts (`extra_hold`)."""
-    ctrl = scn.controller
-    h = scn.station.plant.time_step
-    Ts = ctrl.period
+    Output ports: qdot_command, what the station's qdot_command receives (optionally through
+    one extra ZeroOrderHold of period Ts, `extra_hold`), and the supervisor's status."""
     builder = DiagramBuilder()
     samples = np.column_stack([wrench_before, wrench_after, wrench_after])
     wrench = builder.AddNamedSystem("station_wrench", TrajectorySource(
         PiecewisePolynomial.ZeroOrderHold([0.0, step_time, step_time + 10.0], samples)))
     x0 = np.concatenate([scn.station.q_initial, np.zeros(7)])
     arm_state = builder.AddNamedSystem("station_arm_state", ConstantVectorSource(x0))
-    arm_state = arm_state.get_output_port()
-
-    force_filter = builder.AddNamedSystem("force_filter", ForceSensorFilter(
-        dataclasses.replace(ctrl.sensor_filter, time_step=h)))
-    builder.Connect(wrench.get_output_port(), force_filter.get_input_port())
-    # The controller exactly as MakePolishingDiagram adds it.
-    controller = AddPolishingController(builder, ctrl, scn.reference, scn.station.q_initial,
-                                        force_filter.get_output_port(), arm_state)
-    command = controller.command
-    delay = _communication_delay(int(scn.faults.communication_delay_samples), Ts)  # diagram.py's
-    if delay is not None:
-        builder.AddSystem(delay)
-        builder.Connect(command, delay.get_input_port())
-        command = delay.get_output_port()
+    controller = AddPolishingController(builder, PolishingControllerConfig.from_scenario(scn),
+                                        wrench.get_output_port(), arm_state.get_output_port())
+    command = controller.GetOutputPort("qdot_command")
     if extra_hold:
-        hold = builder.AddNamedSystem("extra_hold", ZeroOrderHold(Ts, 7))
+        hold = builder.AddNamedSystem("extra_hold", ZeroOrderHold(TS, 7))
         builder.Connect(command, hold.get_input_port())
         command = hold.get_output_port()
     builder.ExportOutput(command, "qdot_command")
+    builder.ExportOutput(controller.GetOutputPort("status"), "status")
     return builder.Build()
 
 
 def command_history(diagram, times):
-    """qdot_command read after AdvanceTo(t) for each t (increasing)."""
+    """qdot_command read after AdvanceTo(t) for each t (increasing); the supervisor, which
+    is in the path, must not have stopped the robot (it passes the command through)."""
     simulator = Simulator(diagram)
     simulator.Initialize()
     port = diagram.GetOutputPort("qdot_command")
@@ -98,6 +78,8 @@ def command_history(diagram, times):
     for t in times:
         simulator.AdvanceTo(t)
         history.append(port.Eval(simulator.get_context()).copy())
+        assert not SupervisorStatus(diagram.GetOutputPort("status").Eval(
+            simulator.get_context())).aborted
     return np.array(history)
 
 
@@ -125,67 +107,21 @@ def expected_first_tick(step_time, h=H, Ts=TS):
     return (math.floor(t_sample / Ts + 1e-9) + 1) * Ts
 
 
-def _input_source(diagram, system_name, port_name):
-    """(system, output port) feeding input `port_name` of subsystem `system_name`."""
-    for (sys_in, i), (sys_out, o) in diagram.connection_map().items():
-        if sys_in.get_name() == system_name and sys_in.get_input_port(i).get_name() == port_name:
-            return sys_out.get_name(), sys_out.get_output_port(o).get_name()
-    return None
-
-
-def connections(diagram, rename):
-    """(input system, input port, output system, output port) of the controller's inputs."""
-    result = set()
-    for (sys_in, i), (sys_out, o) in diagram.connection_map().items():
-        if sys_in.get_name() not in CONTROLLER_SYSTEMS:
-            continue
-        source = (sys_out.get_name(), sys_out.get_output_port(o).get_name())
-        result.add((sys_in.get_name(), sys_in.get_input_port(i).get_name(),
-                    *rename.get(source, source)))
-    return result
-
-
-@pytest.mark.parametrize("delay_samples", [0, 1])
-def test_chain_is_wired_as_make_polishing_diagram(delay_samples):
-    """The chain built here has MakePolishingDiagram's controller connections, rates and delay."""
-    scn = scenario(communication_delay_samples=delay_samples)
-    real = MakePolishingDiagram(scn).diagram
-    ours = make_controller_chain(scn, NO_CONTACT, PRESS, 0.0101)
-    ours_connections = connections(ours, STATION_STANDINS)
-    assert ours_connections == connections(real, {})
-    # the command the station receives: the integrator's output, or the delay's
-    expected_source = (("communication_delay", ours.GetSubsystemByName("communication_delay")
-                        .get_output_port().get_name()) if delay_samples
-                       else ("velocity_integrator", "qdot_command"))
-    # ... through the supervisor, which passes it on at the ticks (tested in test_supervisor.py)
-    assert _station_sources(real)["qdot_command"] == ("supervisor", "qdot_safe")
-    assert _input_source(real, "supervisor", "qdot_command") == expected_source
-    real_context = real.CreateDefaultContext()
-    ours_context = ours.CreateDefaultContext()
-    for name in CONTROLLER_SYSTEMS:
-        if not real.HasSubsystemNamed(name):
-            assert not ours.HasSubsystemNamed(name)
-            continue
-        a, b = real.GetSubsystemByName(name), ours.GetSubsystemByName(name)
-        assert a.num_discrete_state_groups() == b.num_discrete_state_groups()
-        if a.num_discrete_state_groups() == 0:
-            continue
-        # same rates (the filter at the plant step, the rest at Ts, all from t = 0) and sizes
-        attribute = a.GetUniquePeriodicDiscreteUpdateAttribute()
-        assert attribute.offset_sec() == 0.0
-        assert attribute.period_sec() == (H if name == "force_filter" else TS)
-        assert b.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == attribute.period_sec()
-        np.testing.assert_array_equal(
-            a.GetMyContextFromRoot(real_context).get_discrete_state_vector().CopyToVector(),
-            b.GetMyContextFromRoot(ours_context).get_discrete_state_vector().CopyToVector())
-
-
-def _station_sources(diagram):
-    """{station input port name: (system, output port name)} of the real diagram."""
-    return {sys_in.get_input_port(i).get_name():
-            (sys_out.get_name(), sys_out.get_output_port(o).get_name())
-            for (sys_in, i), (sys_out, o) in diagram.connection_map().items()
-            if sys_in.get_name() == "station"}
+def test_make_polishing_diagram_connects_the_station_to_this_controller():
+    """MakePolishingDiagram joins station and controller with three connections: wrench and
+    arm_state in, qdot_command out; the controller holds every control system."""
+    built = MakePolishingDiagram(scenario())
+    station, controller = built.station, built.controller
+    links = {(sys_in.get_name(), sys_in.get_input_port(i).get_name()):
+             (sys_out.get_name(), sys_out.get_output_port(o).get_name())
+             for (sys_in, i), (sys_out, o) in built.diagram.connection_map().items()}
+    assert links[(controller.get_name(), "wrench")] == (station.get_name(), "wrench")
+    assert links[(controller.get_name(), "arm_state")] == (station.get_name(), "arm_state")
+    assert links[(station.get_name(), "qdot_command")] == (controller.get_name(), "qdot_command")
+    for name in ("force_filter", "tool_kinematics", "force_law", "reference_path",
+                 "level2_tracking", "level3_home", "task_priority_solver",
+                 "velocity_integrator", "supervisor"):
+        assert controller.HasSubsystemNamed(name), name
 
 
 def test_force_step_between_ticks_changes_the_command_right_after_the_next_tick():

@@ -141,3 +141,57 @@ def test_the_printed_level1_sign_diverges_with_this_sensor(tmp_path):
     metrics = run_polishing_scenario(scenario, tmp_path / "wrong_sign", duration=6.0,
                                      recording=False, progress_stream=None)
     assert metrics["status"] == "aborted" or metrics["force_rms_error_N"] > 5.0
+
+
+def _raise_at(monkeypatch, t_fail, error):
+    """Makes Level 3's calculation raise `error` from t_fail on (a bug, or Ctrl-C)."""
+    from drake_polish.systems.home_task import HomeConfigurationTask
+    original = HomeConfigurationTask._calc_b
+
+    def failing(self, context, output):
+        if context.get_time() >= t_fail:
+            raise error
+        return original(self, context, output)
+    monkeypatch.setattr(HomeConfigurationTask, "_calc_b", failing)
+
+
+def test_a_run_that_raises_is_failed_keeps_its_results_and_raises(tmp_path, monkeypatch):
+    """An exception mid-run is not an abort: status "failed" with the error's line, every
+    output up to it written, and the error raised again for the caller."""
+    _raise_at(monkeypatch, 1.0, RuntimeError("a bug in Level 3"))
+    scenario, _ = _short()
+    out = tmp_path / "failed"
+    with pytest.raises(RuntimeError, match="a bug in Level 3"):
+        run_polishing_scenario(scenario, out, duration=3.0, recording=False,
+                               progress_stream=None)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "failed"
+    assert "a bug in Level 3" in metrics["reason"]
+    assert metrics["t_abort"] == pytest.approx(1.0, abs=0.021)
+    assert np.load(out / "log.npz")["time"][-1] <= 1.0
+
+
+def test_ctrl_c_is_interrupted_and_keeps_the_results(tmp_path, monkeypatch):
+    """Ctrl-C mid-run: status "interrupted", results kept, KeyboardInterrupt raised again."""
+    _raise_at(monkeypatch, 0.5, KeyboardInterrupt())
+    scenario, _ = _short()
+    out = tmp_path / "interrupted"
+    with pytest.raises(KeyboardInterrupt):
+        run_polishing_scenario(scenario, out, duration=3.0, recording=False,
+                               progress_stream=None)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted"
+    assert "interrupted by the user" in metrics["reason"]
+
+
+def test_cli_exit_status_tells_a_bug_from_bad_input(tmp_path, monkeypatch, capsys):
+    """A bug exits 1 with its traceback; Ctrl-C exits 130; bad input exits 2 (see
+    test_scenario.py)."""
+    from drake_polish import cli
+    _raise_at(monkeypatch, 0.3, RuntimeError("a bug in Level 3"))
+    status = cli.main(["run", "comparison_asg", "--duration", "1", "--no-recording",
+                       "--out", str(tmp_path / "bug")])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "Traceback" in err and "a bug in Level 3" in err
+    assert json.loads((tmp_path / "bug" / "metrics.json").read_text())["status"] == "failed"

@@ -75,6 +75,14 @@ BAD = {
                         "station.q_initial: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] needs 7 joint angles"),
     "motor_negative_duration": ("kind: dc_motor\nduration: -1\n", "duration must be > 0 s"),
     "motor_unknown_key": ("kind: dc_motor\nfoo: 1\n", "foo: unknown key"),
+    "derived_period": ("controller:\n  level1: {period: 0.01}\n",
+                       "controller.level1.period: not settable: it follows from "
+                       "controller.period"),
+    "derived_filter_step": ("controller: {sensor_filter: {time_step: 0.001}}\n",
+                            "controller.sensor_filter.time_step: not settable"),
+    "not_a_mapping_inside": ("station: 5\n", "station: 5 should be a mapping of StationConfig"),
+    "list_for_a_number": ("station: {plant: {time_step: [1]}}\n",
+                          "station.plant.time_step: [1] should be a number"),
     "unknown_kind": ("kind: welding\n", "kind: 'welding' is not a scenario kind"),
 }
 

@@ -14,10 +14,10 @@ RNG = np.random.default_rng(3)
 JN = RNG.normal(size=(6, N))
 
 
-def make(config=None, **changes):
+def make(config=None, period=0.02, **changes):
     config = config if config is not None else SlidingModeForceTaskConfig()
     config = dataclasses.replace(config, **changes)
-    system = SlidingModeForceTask(config, N)
+    system = SlidingModeForceTask(config, N, period)
     context = system.CreateDefaultContext()
     fix(system, context)
     return system, context
@@ -182,8 +182,15 @@ def test_update_period_is_ts():
     assert attribute.offset_sec() == 0.0
 
 
+@pytest.mark.parametrize("period", [0.0, -0.02])
+def test_nonpositive_period_raises(period):
+    """A control period that is not positive raises ValueError when the system is built."""
+    with pytest.raises(ValueError, match="period"):
+        SlidingModeForceTask(SlidingModeForceTaskConfig(), N, period)
+
+
 @pytest.mark.parametrize("changes", [
-    dict(period=0.0), dict(period=-0.02), dict(kc=[0.15, 0.15]), dict(kc=[0.15, 0.0, 0.15]),
+    dict(kc=[0.15, 0.15]), dict(kc=[0.15, 0.0, 0.15]),
     dict(kc=[0.15, -0.1, 0.15]), dict(constraint_gradient_sign=0.5),
     dict(constraint_gradient_sign=0.0), dict(approach_speed=-0.001), dict(approach_gain=0.0),
     dict(engage_fraction=0.0), dict(engage_fraction=2.5)])

@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 
-from drake_polish.diagram import _make_supervisor
-from drake_polish.scenario import PolishingScenario
-from drake_polish.station import MakeArmPlant
 from drake_polish.core.dh import SAWYER_Q0
-from drake_polish.systems.supervisor import ABORT_REASONS, SupervisorConfig
+from drake_polish.station import MakeArmPlant, arm_limits
+from drake_polish.systems.supervisor import (AbortReason, Supervisor, SupervisorConfig,
+                                             SupervisorStatus)
 
 TS = 0.02
 PRESS = np.array([0.1, -0.1, -15.0, 0.01, -0.01, 0.0])
@@ -19,10 +18,8 @@ def arm_plant():
 
 
 def make(arm_plant, **overrides):
-    scenario = PolishingScenario()
-    for key, value in overrides.items():
-        setattr(scenario.supervisor, key, value)
-    supervisor = _make_supervisor(scenario, arm_plant, None)
+    config = SupervisorConfig(**overrides)
+    supervisor = Supervisor(config, -15.0, *arm_limits(arm_plant), TS)
     context = supervisor.CreateDefaultContext()
     Jn = np.zeros((6, 7))
     Jn[:, :6] = np.eye(6)
@@ -40,9 +37,9 @@ def tick(supervisor, context, t, **inputs):
     for name, value in inputs.items():
         supervisor.GetInputPort(name).FixValue(context, value)
     context.SetTime(t)
-    context.SetDiscreteState(supervisor.EvalUniquePeriodicDiscreteUpdate(context).get_vector().value())
+    context.SetDiscreteState(supervisor.EvalUniquePeriodicDiscreteUpdate(context))
     qdot = supervisor.GetOutputPort("qdot_safe").Eval(context).copy()
-    status = supervisor.GetOutputPort("status").Eval(context).copy()
+    status = SupervisorStatus(supervisor.GetOutputPort("status").Eval(context).copy())
     return qdot, status
 
 
@@ -52,18 +49,20 @@ def test_passes_the_command_through_when_all_is_well(arm_plant):
     for k in range(10):
         qdot, status = tick(supervisor, context, k * TS, wrench=PRESS + 0.01 * k)
         np.testing.assert_array_equal(qdot, np.full(7, 0.1))
-        assert status[0] == 0
+        assert status.aborted == 0
 
 
 @pytest.mark.parametrize("rule, inputs", [
-    (1, {"level1_min_singular_value": [0.001]}),
-    (2, {"wrench": np.array([0, 0, -46.0, 0, 0, 0])}),
-    (2, {"wrench": np.array([26.0, 0, -15.0, 0, 0, 0])}),
-    (3, {"wrench": np.array([0, 0, -15.0, 0.3, 0, 0])}),
-    (4, {"arm_state": np.concatenate([[3.03], SAWYER_Q0[1:], np.zeros(7)])}),
-    (5, {"arm_state": np.concatenate([SAWYER_Q0, [1.7], np.zeros(6)])}),
-    (7, {"wrench": np.array([0, 0, np.nan, 0, 0, 0])}),
-    (9, {"qdot_command": np.full(7, np.nan)}),
+    (AbortReason.SINGULAR, {"level1_min_singular_value": [0.001]}),
+    (AbortReason.FORCE, {"wrench": np.array([0, 0, -46.0, 0, 0, 0])}),
+    (AbortReason.FORCE, {"wrench": np.array([26.0, 0, -15.0, 0, 0, 0])}),
+    (AbortReason.TORQUE, {"wrench": np.array([0, 0, -15.0, 0.3, 0, 0])}),
+    (AbortReason.JOINT_POSITION, {"arm_state": np.concatenate([[3.03], SAWYER_Q0[1:],
+                                                               np.zeros(7)])}),
+    (AbortReason.JOINT_VELOCITY, {"arm_state": np.concatenate([SAWYER_Q0, [1.7],
+                                                               np.zeros(6)])}),
+    (AbortReason.NONFINITE_SENSOR, {"wrench": np.array([0, 0, np.nan, 0, 0, 0])}),
+    (AbortReason.NONFINITE_COMMAND, {"qdot_command": np.full(7, np.nan)}),
 ])
 def test_each_rule_stops_the_robot(arm_plant, rule, inputs):
     """The rule trips on its first violating tick, and what the robot gets from that tick on
@@ -71,10 +70,10 @@ def test_each_rule_stops_the_robot(arm_plant, rule, inputs):
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     qdot, status = tick(supervisor, context, TS, **inputs)
-    assert status[0] == 1 and status[1] == rule, ABORT_REASONS[int(status[1])]
-    assert status[2] == pytest.approx(TS)
+    assert status.aborted == 1 and status.reason == rule, AbortReason(int(status.reason)).message
+    assert status.t_abort == pytest.approx(TS)
     assert np.all(np.isfinite(qdot))
-    if status[3] == 0:
+    if status.retracting == 0:
         np.testing.assert_allclose(qdot, 0.1 * (1 - TS / 0.3))
 
 
@@ -85,13 +84,13 @@ def test_contact_lost_longer_than_the_limit_stops(arm_plant):
     for k in range(20):  # 0.4 s without contact, then back
         _, status = tick(supervisor, context, k * TS, wrench=loss + 1e-4 * k)
     _, status = tick(supervisor, context, 20 * TS, wrench=PRESS)
-    assert status[0] == 0
+    assert status.aborted == 0
     supervisor, context = make(arm_plant)
     for k in range(40):
         _, status = tick(supervisor, context, k * TS, wrench=loss + 1e-4 * k)
-        if status[0]:
+        if status.aborted:
             break
-    assert status[1] == 6
+    assert status.reason == AbortReason.CONTACT_LOST
     assert k * TS > 0.5
 
 
@@ -101,7 +100,7 @@ def test_contact_is_not_required_before_engagement(arm_plant):
     for k in range(60):
         _, status = tick(supervisor, context, k * TS, engaged=[0.0],
                          wrench=np.array([0, 0, 1e-4 * k, 0, 0, 0]))
-    assert status[0] == 0
+    assert status.aborted == 0
 
 
 def test_a_stale_reading_stops(arm_plant):
@@ -109,9 +108,9 @@ def test_a_stale_reading_stops(arm_plant):
     supervisor, context = make(arm_plant)
     for k in range(10):
         _, status = tick(supervisor, context, k * TS, wrench=PRESS)
-        if status[0]:
+        if status.aborted:
             break
-    assert status[1] == 8
+    assert status.reason == AbortReason.STALE_SENSOR
     assert k == 5
 
 
@@ -124,9 +123,9 @@ def test_joints_not_following_the_command_stop(arm_plant):
     for k in range(40):
         _, status = tick(supervisor, context, k * TS, arm_state=blocked, qdot_command=command,
                          wrench=PRESS + 1e-3 * k)
-        if status[0]:
+        if status.aborted:
             break
-    assert status[1] == 10
+    assert status.reason == AbortReason.NOT_FOLLOWING
     assert 0.3 < k * TS <= 0.4
 
 
@@ -143,7 +142,7 @@ def test_joints_that_follow_a_changing_command_do_not_stop(arm_plant):
         _, status = tick(supervisor, context, k * TS, qdot_command=previous, arm_state=state,
                          wrench=PRESS + 1e-3 * k)
         previous = command
-        assert status[0] == 0, ABORT_REASONS[int(status[1])]
+        assert status.aborted == 0, AbortReason(int(status.reason)).message
 
 
 def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
@@ -152,7 +151,7 @@ def test_safe_stop_ramps_the_command_to_zero_within_the_stop_time(arm_plant):
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     _, status = tick(supervisor, context, TS, level1_min_singular_value=[0.0])
-    assert status[1] == 1
+    assert status.reason == AbortReason.SINGULAR
     sent = []
     for k in range(2, 30):
         qdot, _ = tick(supervisor, context, k * TS, level1_min_singular_value=[0.04])
@@ -170,7 +169,7 @@ def test_overforce_retracts_along_the_tool_axis_until_the_press_is_released(arm_
     supervisor, context = make(arm_plant)
     tick(supervisor, context, 0.0)
     _, status = tick(supervisor, context, TS, wrench=np.array([0, 0, -60.0, 0, 0, 0]))
-    assert status[1] == 2 and status[3] == 1
+    assert status.reason == AbortReason.FORCE and status.retracting == 1
     Jn = supervisor.GetInputPort("Jn").Eval(context).reshape(6, 7)
     twists = {}
     for k in range(2, 100):
@@ -206,14 +205,14 @@ def test_abort_is_latched(arm_plant):
     for k in range(1, 5):
         qdot, status = tick(supervisor, context, k * TS, level1_min_singular_value=[0.04],
                             wrench=PRESS + 0.01 * k)
-        assert status[0] == 1 and status[1] == 1
+        assert status.aborted == 1 and status.reason == AbortReason.SINGULAR
 
 
 def test_disabled_supervisor_passes_everything(arm_plant):
     """enabled: false never aborts, even on a non-finite reading."""
     supervisor, context = make(arm_plant, enabled=False)
     qdot, status = tick(supervisor, context, 0.0, wrench=np.full(6, np.nan))
-    assert status[0] == 0
+    assert status.aborted == 0
     np.testing.assert_array_equal(qdot, np.full(7, 0.1))
 
 

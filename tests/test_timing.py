@@ -28,9 +28,9 @@ def clock(monkeypatch):
 class Inner(LeafSystem):
     """Its timed output costs `cost` seconds of (fake) wall time."""
 
-    def __init__(self, timer, clock, cost):
+    def __init__(self, clock, cost):
         super().__init__()
-        self._timer, self._clock, self._cost = timer, clock, cost
+        self._clock, self._cost = clock, cost
         self.DeclareVectorOutputPort("y", 1, self._calc)
 
     @timed
@@ -42,9 +42,9 @@ class Inner(LeafSystem):
 class Outer(LeafSystem):
     """Its timed output costs `cost` seconds and pulls Inner's output through its input port."""
 
-    def __init__(self, timer, clock, cost):
+    def __init__(self, clock, cost):
         super().__init__()
-        self._timer, self._clock, self._cost = timer, clock, cost
+        self._clock, self._cost = clock, cost
         self._u = self.DeclareVectorInputPort("u", 1)
         self.DeclareVectorOutputPort("y", 1, self._calc)
 
@@ -55,9 +55,9 @@ class Outer(LeafSystem):
 
 
 class Failing(LeafSystem):
-    def __init__(self, timer, clock):
+    def __init__(self, clock):
         super().__init__()
-        self._timer, self._clock = timer, clock
+        self._clock = clock
         self.DeclareVectorOutputPort("y", 1, self._calc)
 
     @timed
@@ -66,10 +66,10 @@ class Failing(LeafSystem):
         raise RuntimeError("boom")
 
 
-def make_chain(timer, clock):
+def make_chain(clock):
     builder = DiagramBuilder()
-    inner = builder.AddSystem(Inner(timer, clock, 2.0))
-    outer = builder.AddSystem(Outer(timer, clock, 1.0))
+    inner = builder.AddSystem(Inner(clock, 2.0))
+    outer = builder.AddSystem(Outer(clock, 1.0))
     builder.Connect(inner.get_output_port(), outer.get_input_port())
     builder.ExportOutput(outer.get_output_port(), "y")
     return builder.Build(), inner, outer
@@ -96,10 +96,11 @@ def test_median_of_no_ticks_is_nan():
 def test_nested_timed_calls_are_not_double_counted(clock):
     """Outer (1 s) pulling Inner (2 s) through a port records 3 s for the tick, not 5 s."""
     timer = TickTimer(0.02)
-    diagram, _, _ = make_chain(timer, clock)
+    diagram, _, _ = make_chain(clock)
     context = diagram.CreateDefaultContext()
     context.SetTime(0.04)
-    assert diagram.GetOutputPort("y").Eval(context)[0] == 2.0
+    with timer.installed():
+        assert diagram.GetOutputPort("y").Eval(context)[0] == 2.0
     np.testing.assert_allclose(timer.tick_durations_us(), [3.0e6], rtol=1e-12)
     assert timer.depth == 0
 
@@ -107,30 +108,53 @@ def test_nested_timed_calls_are_not_double_counted(clock):
 def test_separate_ticks_are_recorded_separately(clock):
     """Evaluations at two context times land in their own ticks."""
     timer = TickTimer(0.02)
-    diagram, inner, _ = make_chain(timer, clock)
+    diagram, inner, _ = make_chain(clock)
     context = diagram.CreateDefaultContext()
     context.SetTime(0.02)
-    diagram.GetOutputPort("y").Eval(context)
-    context.SetTime(0.06)
-    inner_context = inner.GetMyContextFromRoot(context)
-    inner.get_output_port().Eval(inner_context)   # Inner alone, outermost: 2 s
+    with timer.installed():
+        diagram.GetOutputPort("y").Eval(context)
+        context.SetTime(0.06)
+        inner_context = inner.GetMyContextFromRoot(context)
+        inner.get_output_port().Eval(inner_context)   # Inner alone, outermost: 2 s
     np.testing.assert_allclose(timer.tick_durations_us(), [3.0e6, 2.0e6], rtol=1e-12)
 
 
 def test_an_exception_still_records_and_resets_the_depth(clock):
     """A timed callback that raises still adds its time and leaves depth at 0."""
     timer = TickTimer(0.02)
-    system = Failing(timer, clock)
+    system = Failing(clock)
     context = system.CreateDefaultContext()
-    with pytest.raises(RuntimeError):
+    with timer.installed(), pytest.raises(RuntimeError):
         system.get_output_port().Eval(context)
     assert timer.depth == 0
     np.testing.assert_allclose(timer.tick_durations_us(), [0.5e6], rtol=1e-12)
 
 
 def test_without_a_timer_the_callback_just_runs(clock):
-    """With _timer = None the decorated callback computes its output and records nothing."""
-    system = Inner(None, clock, 2.0)
+    """With no timer installed the decorated callback computes its output; a timer installed
+    before or after records nothing of it."""
+    before, after = TickTimer(0.02), TickTimer(0.02)
+    with before.installed():
+        pass
+    system = Inner(clock, 2.0)
     context = system.CreateDefaultContext()
     assert system.get_output_port().Eval(context)[0] == 1.0
     assert clock.now == 102.0
+    with after.installed():
+        pass
+    assert before.tick_durations_us().size == 0 and after.tick_durations_us().size == 0
+
+
+def test_installed_timers_nest_and_restore(clock):
+    """A timer installed inside another's block takes the reports until its block ends."""
+    outer_timer, inner_timer = TickTimer(0.02), TickTimer(0.02)
+    system = Inner(clock, 2.0)
+    context = system.CreateDefaultContext()
+    with outer_timer.installed():
+        with inner_timer.installed():
+            system.get_output_port().Eval(context)
+        context.SetTime(0.02)
+        system.get_output_port().Eval(context)
+    np.testing.assert_allclose(inner_timer.tick_durations_us(), [2.0e6], rtol=1e-12)
+    np.testing.assert_allclose(outer_timer.tick_durations_us(), [2.0e6], rtol=1e-12)
+    assert timing._installed is None

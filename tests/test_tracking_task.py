@@ -168,7 +168,13 @@ def test_error_output_is_ref_minus_pose():
                                atol=1e-12)
 
 
-@pytest.mark.parametrize("changes", [dict(period=0.0), dict(k_tv=0.0), dict(k_tp=-1.0),
+def test_nonpositive_period_raises():
+    """A control period that is not positive raises ValueError when the system is built."""
+    with pytest.raises(ValueError, match="period"):
+        TrackingTask(TrackingTaskConfig(), N, 0.0)
+
+
+@pytest.mark.parametrize("changes", [dict(k_tv=0.0), dict(k_tp=-1.0),
                                      dict(tracked_axes=[]), dict(tracked_axes=["x", "w"])])
 def test_invalid_config_raises(changes):
     """An invalid configuration raises ValueError when the system is built."""

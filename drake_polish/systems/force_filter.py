@@ -12,10 +12,10 @@ class ForceSensorFilterConfig:
 
     Attributes:
         cutoff_hz: f_FC (Hz); 73 Hz in the paper.
-        time_step: the sampling period (s): the plant's step.
+    The filter runs at the rate the sensor delivers samples (the plant step in simulation),
+    given to ForceSensorFilter as its time_step.
     """
     cutoff_hz: float = 73.0
-    time_step: float = 0.002
 
 
 def low_pass_coefficient(cutoff_hz: float, time_step: float) -> float:
@@ -37,10 +37,12 @@ class ForceSensorFilter(LinearSystem):
     which is the state: one plant step (h) of delay, as a sampled filter has.
     """
 
-    def __init__(self, config: ForceSensorFilterConfig = ForceSensorFilterConfig(), size: int = 6):
-        a = low_pass_coefficient(config.cutoff_hz, config.time_step)
+    def __init__(self, config: ForceSensorFilterConfig = ForceSensorFilterConfig(),
+                 time_step: float = 0.002, size: int = 6):
+        a = low_pass_coefficient(config.cutoff_hz, time_step)
         I = np.eye(size)
         super().__init__(A=a * I, B=(1.0 - a) * I, C=I, D=np.zeros((size, size)),
-                         time_period=config.time_step)
+                         time_period=time_step)
         self.config = config
+        self.time_step = time_step
         self.coefficient = a

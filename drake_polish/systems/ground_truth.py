@@ -1,6 +1,7 @@
 """GroundTruth: what the simulator knows and the controller does not, for the metrics."""
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
@@ -12,12 +13,14 @@ GROUND_TRUTH_FIELDS = (
     "tilt_deg", "contact", "contact_normal_force",
     "plate_x", "plate_y", "plate_z", "plate_qw", "plate_qx", "plate_qy", "plate_qz",
 )
+# The `truth` vector by name; over a log (fields x samples) each field is a row.
+GroundTruthView = namedview("GroundTruth", GROUND_TRUTH_FIELDS)
 
 
 class GroundTruth(LeafSystem):
     """The tool relative to the plate, from the plant's true poses, and the true contact.
 
-    Output port `truth` (16): the TCP in the plate frame (m); the tool axis z_T in the plate
+    Output port `truth` (16, GroundTruthView): the TCP in the plate frame (m); the tool axis z_T in the plate
     frame; the tilt (deg) = the angle between the tool axis and the plate's inward normal
     (-z_P), 0 when the tool is perpendicular; contact (1 if the noise-free, unfiltered
     sensor force exceeds 0.05 N); that force's normal component (N, the press on the

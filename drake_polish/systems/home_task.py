@@ -37,13 +37,12 @@ class HomeConfigurationTask(LeafSystem):
     Input port: arm_state (2·nv). Output ports: A (nv·nv), b (nv). Stateless.
     """
 
-    def __init__(self, config=HomeConfigurationTaskConfig(), timer=None):
+    def __init__(self, config=HomeConfigurationTaskConfig()):
         super().__init__()
         self._config = config.validate()
         self._q0 = np.asarray(config.q0, dtype=float)
         n = self._q0.size
         self._n = n
-        self._timer = timer
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
         self.DeclareVectorOutputPort("A", n * n, self._calc_A, {self.nothing_ticket()})
         self.DeclareVectorOutputPort("b", n, self._calc_b)

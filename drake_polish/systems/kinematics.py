@@ -1,10 +1,12 @@
 """ToolKinematics: the paper's pose p and Jacobians J, Jn of a frame, from a MultibodyPlant."""
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_polish.core.angles import angular_velocity_map, paper_angles_from_rotation
+from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
@@ -31,51 +33,70 @@ def paper_pose_and_jacobians(plant, context, frame_E, frame_B):
 class ToolKinematics(LeafSystem):
     """Outputs the paper's p, J and Jn of the tool frame relative to the arm base.
 
-    It owns a context of `arm_plant` (the arm with sensor and tool, base welded) and sets
-    its positions from the measured joint angles.
+    It computes them on `arm_plant` (the arm with sensor and tool, base welded), in a plant
+    context of its own that lives in this system's cache (so every Context of this system
+    has its own, and nothing outside the Context changes).
 
     Input port: arm_state (2·nq: q, q̇).
     Output ports: pose (6), J (6·nv, row major), Jn (6·nv, row major). All computed from the
-    input (no state, no delay).
+    input (no state, no delay), once per change of the input.
     """
 
-    def __init__(self, arm_plant, tool_frame_name="tcp", base_frame_name="base", timer=None):
+    def __init__(self, arm_plant, tool_frame_name="tcp", base_frame_name="base"):
         super().__init__()
         self._plant = arm_plant
-        self._plant_context = arm_plant.CreateDefaultContext()
         self._frame_E = arm_plant.GetFrameByName(tool_frame_name)
         self._frame_B = arm_plant.GetFrameByName(base_frame_name)
-        self._timer = timer
         nq, nv = arm_plant.num_positions(), arm_plant.num_velocities()
         self._nq = nq
         self._state_port = self.DeclareVectorInputPort("arm_state", nq + nv)
-        self._cache_q = None
-        self._cache = None
+        self._scratch = self.DeclareCacheEntry(
+            "arm plant context", ValueProducer(
+                allocate=lambda: AbstractValue.Make(_PlantScratch(arm_plant)),
+                calc=lambda context, value: None), {self.nothing_ticket()})
+        self._kinematics = DeclareCachedValue(
+            self, "p, J, Jn", self._compute,
+            {self.input_port_ticket(self._state_port.get_index())})
         self.DeclareVectorOutputPort("pose", 6, self._calc_pose)
         self.DeclareVectorOutputPort("J", 6 * nv, self._calc_J)
         self.DeclareVectorOutputPort("Jn", 6 * nv, self._calc_Jn)
 
     def evaluate(self, q):
-        """(p, J, Jn) at joint angles q (cached on q; copies, safe to modify)."""
-        q = np.asarray(q, dtype=float)
-        if self._cache_q is None or not np.array_equal(q, self._cache_q):
-            self._plant.SetPositions(self._plant_context, q)
-            self._cache = paper_pose_and_jacobians(
-                self._plant, self._plant_context, self._frame_E, self._frame_B)
-            self._cache_q = q.copy()
-        return tuple(a.copy() for a in self._cache)
+        """(p, J, Jn) at joint angles q, outside any simulation (e.g. at build time)."""
+        plant_context = self._plant.CreateDefaultContext()
+        self._plant.SetPositions(plant_context, np.asarray(q, dtype=float))
+        return paper_pose_and_jacobians(self._plant, plant_context, self._frame_E,
+                                        self._frame_B)
 
-    def _q(self, context):
-        return self._state_port.Eval(context)[:self._nq]
+    def _compute(self, context):
+        # The scratch entry has no prerequisites, so it is computed (allocated) once per
+        # Context and then reused: no plant context is allocated per evaluation.
+        plant_context = self._scratch.Eval(context).context
+        self._plant.SetPositions(plant_context, self._state_port.Eval(context)[:self._nq])
+        p, J, Jn = paper_pose_and_jacobians(self._plant, plant_context, self._frame_E,
+                                            self._frame_B)
+        return p, J.reshape(-1), Jn.reshape(-1)
 
     @timed
     def _calc_pose(self, context, output):
-        output.SetFromVector(self.evaluate(self._q(context))[0])
+        output.SetFromVector(self._kinematics(context)[0])
 
     @timed
     def _calc_J(self, context, output):
-        output.SetFromVector(self.evaluate(self._q(context))[1].reshape(-1))
+        output.SetFromVector(self._kinematics(context)[1])
 
     @timed
     def _calc_Jn(self, context, output):
-        output.SetFromVector(self.evaluate(self._q(context))[2].reshape(-1))
+        output.SetFromVector(self._kinematics(context)[2])
+
+
+class _PlantScratch:
+    """A plant context to compute kinematics in (a cache value of ToolKinematics)."""
+
+    def __init__(self, plant):
+        self.plant = plant
+        self.context = plant.CreateDefaultContext()
+
+    def __deepcopy__(self, memo):
+        # Cloning a system Context clones its cache: give the clone its own plant context.
+        return _PlantScratch(self.plant)

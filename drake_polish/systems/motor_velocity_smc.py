@@ -64,10 +64,9 @@ class MotorVelocitySmc(LeafSystem):
     State (updated every Ts): memory [σ(k-1), have σ(k-1)], voltage [V].
     """
 
-    def __init__(self, config: MotorVelocitySmcConfig = MotorVelocitySmcConfig(), timer=None):
+    def __init__(self, config: MotorVelocitySmcConfig = MotorVelocitySmcConfig()):
         super().__init__()
         self._config = config.validate()
-        self._timer = timer
         self._omega_ref_port = self.DeclareVectorInputPort("omega_ref", 1)
         self._omega_port = self.DeclareVectorInputPort("omega", 1)
         self._gain_port = self.DeclareVectorInputPort("switching_gain", 1)

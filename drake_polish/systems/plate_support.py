@@ -34,9 +34,10 @@ and lift the held corner: a scenario changes what the tool feels only through th
 never by touching a sensor reading.
 
 Input ports: body_poses (the plant's), plate_state (the plate's 13 positions and velocities).
-Output ports: spatial_forces (to the plant's applied_spatial_force input), support_state:
-    [x y z of the support frame origin (m, world), roll pitch yaw of the support frame
-     (rad, Drake's RollPitchYaw), k(s) at the tool (N/m), lift H (m), u (m), s_x, s_y (m)].
+Output ports: spatial_forces (to the plant's applied_spatial_force input), support_state
+    (SupportState): x y z of the support frame origin (m, world), roll pitch yaw of the
+    support frame (rad, Drake's RollPitchYaw), k(s) at the tool (N/m), lift H (m), the
+    deflection u (m), the sheet point s_x, s_y under the tool (m, plate frame).
 """
 
 import dataclasses
@@ -44,13 +45,18 @@ import math
 from typing import List
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import LeafSystem
 
-SUPPORT_STATE_SIZE = 11
+from drake_polish.systems.caching import DeclareCachedValue
+
+SupportState = namedview("SupportState", [
+    "x", "y", "z", "roll", "pitch", "yaw", "stiffness", "lift", "deflection", "s_x", "s_y"])
+SUPPORT_STATE_SIZE = len(SupportState._fields)
 
 
 @dataclasses.dataclass
@@ -228,51 +234,52 @@ class PlateSupport(LeafSystem):
         self._mass = plate_body.default_mass()
         self._p_PCom = tuple(plate_body.default_com())
         self._weight_support = tuple(-self._mass * plant.gravity_field().gravity_vector())
-        self._applied = ExternallyAppliedSpatialForce()
-        self._applied.body_index = plate_body.index()
-        self._applied.p_BoBq_B = np.zeros(3)
         I = plate_body.default_rotational_inertia().CopyToFullMatrix3()
         self._inplane_inertia = float(I[0, 0])
         corner = np.asarray(config.held_corner, dtype=float)
         self._corner_distance = float(np.linalg.norm(corner))
         self._diagonal = tuple(corner / self._corner_distance)
         self._keyframes = keyframe_table(config.keyframes)
-        self._pose_cache = (None, None)
+        # The support's pose at each keyframe, computed once: between two keyframes that do
+        # not move it (most of a run) the interpolated pose is one of these.
+        self._keyframe_poses = {}
+        for row in self._keyframes[1]:
+            key = tuple(row[:6])
+            self._keyframe_poses.setdefault(key, self._compute_support_pose(row[:3], row[3:6]))
         self._R_WF = plant.CalcRelativeTransform(
             plant.CreateDefaultContext(), plant.world_frame(),
             _floating_joint(plant, plate_body).frame_on_parent()).rotation().matrix().tolist()
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._plate_state_port = self.DeclareVectorInputPort("plate_state", 13)
+        # Both outputs come from one evaluation per change of time or inputs.
+        self._evaluation = DeclareCachedValue(
+            self, "support forces and state", self._evaluate,
+            {self.time_ticket(), self.all_input_ports_ticket()})
         self._forces_port = self.DeclareAbstractOutputPort(
             "spatial_forces",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_forces)
-        self.DeclareVectorOutputPort("support_state", SUPPORT_STATE_SIZE, self._calc_state)
+            self._calc_forces, {self._evaluation.ticket()})
+        self.DeclareVectorOutputPort("support_state", SUPPORT_STATE_SIZE, self._calc_state,
+                                     {self._evaluation.ticket()})
 
     def support_pose(self, t: float):
-        """(p_WS, R_WS, z, x, y axes of S): the unloaded sheet's frame at time t.
-
-        Recomputed only when the interpolated offset or angles change (cheap in the
-        resting phases, which are most of a run).
-        """
+        """(p_WS, R_WS, z, x, y axes of S): the unloaded sheet's frame at time t."""
         offset, rpy, _, _ = interpolate_keyframes(self._keyframes, t)
-        key = tuple(offset) + tuple(rpy)
-        if self._pose_cache[0] == key:
-            return self._pose_cache[1]
+        pose = self._keyframe_poses.get(tuple(offset) + tuple(rpy))
+        return pose if pose is not None else self._compute_support_pose(offset, rpy)
+
+    def _compute_support_pose(self, offset, rpy):
         pivot = np.asarray(self._config.pivot, dtype=float)
         X_rest_S = (RigidTransform(offset + pivot)
                     @ RigidTransform(RotationMatrix(RollPitchYaw(rpy)))
                     @ RigidTransform(-pivot))
         X_WS = self._X_W_rest @ X_rest_S
         R = X_WS.rotation().matrix()
-        value = (tuple(X_WS.translation()), R, tuple(R[:, 2]), tuple(R[:, 0]), tuple(R[:, 1]))
-        self._pose_cache = (key, value)
-        return value
+        return (tuple(X_WS.translation()), R, tuple(R[:, 2]), tuple(R[:, 0]), tuple(R[:, 1]))
 
-    def _evaluate(self, context, with_rpy=False):
-        """Everything the support computes at the current context (one place for both ports;
-        the support frame's roll-pitch-yaw only when asked, for the state port).
+    def _evaluate(self, context):
+        """(torque, force, state) at the current context: everything both ports need.
 
         Plain float arithmetic on 3-tuples: this runs at every plant step, and numpy's
         per-call overhead on 3-vectors would dominate the simulation's cost.
@@ -315,7 +322,24 @@ class PlateSupport(LeafSystem):
         c = 2.0 * cfg.damping_ratio * math.sqrt(k_local * self._mass)
         f_W = _scale(f + c * u_dot, z_S)
 
-        # Tilt of the plate normal toward the unloaded sheet's normal at s.
+        tau_W = self._tilt_torque(dh_dxi, (z_S, x_S, y_S), R_WP, w_WP, k_local)
+        f_fix, tau_yaw = self._fixturing(p_WP, v_WP, R_WP, w_WP, (p_WS, z_S, x_S, y_S), scale)
+
+        # Weight carried at the centre of mass.
+        f_weight = self._weight_support
+        r_com = _mat_vec(R_WP, self._p_PCom)
+
+        force = _add(_add(f_W, f_fix), f_weight)
+        torque = _add(_add(_cross(r_W, f_W), tau_W), _add(tau_yaw, _cross(r_com, f_weight)))
+        # The support frame's angles only when the state port asks (see _calc_state).
+        state = (tuple(p_WS), R_WS, (k_local, lift, u, s_P[0], s_P[1]))
+        return torque, force, state
+
+    def _tilt_torque(self, dh_dxi, axes_S, R_WP, w_WP, k_local):
+        """The torque tilting the plate normal toward the unloaded sheet's normal at s."""
+        cfg = self._config
+        z_S, x_S, y_S = axes_S
+        dx, dy = self._diagonal
         g = dh_dxi
         n_des = _sub(z_S, _add(_scale(g * dx, x_S), _scale(g * dy, y_S)))
         n_des = _scale(1.0 / math.sqrt(_dot(n_des, n_des)), n_des)
@@ -325,9 +349,12 @@ class PlateSupport(LeafSystem):
         w_inplane = _sub(w_WP, _scale(_dot(w_WP, n_des), n_des))
         k_theta = k_local * cfg.rotational_length ** 2
         c_theta = 2.0 * cfg.damping_ratio * math.sqrt(k_theta * self._inplane_inertia)
-        tau_W = _sub(_scale(k_theta, theta), _scale(c_theta, w_inplane))
+        return _sub(_scale(k_theta, theta), _scale(c_theta, w_inplane))
 
-        # In-plane fixturing of the plate origin and yaw.
+    def _fixturing(self, p_WP, v_WP, R_WP, w_WP, frame_S, scale):
+        """(force, torque) of the in-plane fixturing of the plate origin and yaw."""
+        cfg = self._config
+        p_WS, z_S, x_S, y_S = frame_S
         d = _sub(p_WP, p_WS)
         d_inplane = _sub(d, _scale(_dot(d, z_S), z_S))
         v_inplane = _sub(v_WP, _scale(_dot(v_WP, z_S), z_S))
@@ -338,24 +365,17 @@ class PlateSupport(LeafSystem):
         yaw = math.atan2(_dot(x_P, y_S), _dot(x_P, x_S))
         k_yaw = cfg.yaw_stiffness * scale
         c_yaw = 2.0 * math.sqrt(k_yaw * 2.0 * self._inplane_inertia)
-        tau_yaw = _scale(-k_yaw * yaw - c_yaw * _dot(w_WP, z_S), z_S)
-
-        # Weight carried at the centre of mass.
-        f_weight = self._weight_support
-        r_com = _mat_vec(R_WP, self._p_PCom)
-
-        force = _add(_add(f_W, f_fix), f_weight)
-        torque = _add(_add(_cross(r_W, f_W), tau_W), _add(tau_yaw, _cross(r_com, f_weight)))
-        rpy = RollPitchYaw(RotationMatrix(R_WS)).vector() if with_rpy else (0, 0, 0)
-        state = (tuple(p_WS) + tuple(rpy) + (k_local, lift, u, s_P[0], s_P[1]))
-        return torque, force, state
+        return f_fix, _scale(-k_yaw * yaw - c_yaw * _dot(w_WP, z_S), z_S)
 
     def _calc_forces(self, context, output):
-        torque, force, _ = self._evaluate(context)
-        applied = self._applied
+        torque, force, _ = self._evaluation(context)
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self._plate_index
+        applied.p_BoBq_B = np.zeros(3)
         applied.F_Bq_W = SpatialForce(np.array(torque), np.array(force))
         output.set_value([applied])
 
     def _calc_state(self, context, output):
-        _, _, state = self._evaluate(context, with_rpy=True)
-        output.SetFromVector(state)
+        p_WS, R_WS, rest = self._evaluation(context)[2]
+        rpy = RollPitchYaw(RotationMatrix(R_WS)).vector()
+        output.SetFromVector(tuple(p_WS) + tuple(rpy) + rest)

@@ -98,6 +98,11 @@ class ReferencePath(LeafSystem):
     def center(self):
         return self._center
 
+    @property
+    def start_pose(self):
+        """The tool pose the path starts from (p at the arm's initial configuration)."""
+        return self._start.copy()
+
     def _engaged_time(self, context):
         t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
         if np.isnan(t_engaged) and self._engaged_port.Eval(context)[0] > 0:

@@ -4,6 +4,7 @@ import dataclasses
 from typing import List
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.constraints import constraint_sigma, modified_constraint
@@ -12,12 +13,16 @@ from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
+# The state: σ of the previous tick, whether there is one, and the engagement latch.
+SlidingModeState = namedview("SlidingModeState", [
+    "sigma_prev_z", "sigma_prev_alpha", "sigma_prev_beta", "have_prev", "engaged"])
+
+
 @dataclasses.dataclass
 class SlidingModeForceTaskConfig:
     """Level 1 (Sections 4.1, 8.1) and the approach that precedes it.
 
     Attributes:
-        period: the control period Ts (s); 0.02 in the paper.
         kc: K_c,z, K_c,α, K_c,β (s); 0.15 each in the paper.
         fz_ref: Fz,ref (N) in the sensor's convention; -15 N = a 15 N press.
         constraint_gradient_sign: ∂σ/∂(motion along the tool's own axes) divided by the
@@ -30,7 +35,6 @@ class SlidingModeForceTaskConfig:
         engage_fraction: Level 1 engages, and stays engaged, once Fz reaches engage_fraction ·
             Fz,ref in the reference's direction (a press, not a pull) (-).
     """
-    period: float = 0.02
     kc: List[float] = dataclasses.field(default_factory=lambda: [0.15, 0.15, 0.15])
     fz_ref: float = -15.0
     constraint_gradient_sign: float = -1.0
@@ -39,8 +43,6 @@ class SlidingModeForceTaskConfig:
     engage_fraction: float = 1.0
 
     def validate(self):
-        if not self.period > 0:
-            raise ValueError(f"the control period must be positive, got {self.period}")
         if len(self.kc) != 3 or any(not k > 0 for k in self.kc):
             raise ValueError(f"kc needs three positive values (s), got {list(self.kc)}")
         if self.constraint_gradient_sign not in (-1.0, 1.0):
@@ -69,22 +71,25 @@ class SlidingModeForceTask(LeafSystem):
         switching_gain (3: W̄_i·u⁺).
     Output ports: A (3·nv), b (3), phi (3), sigma (3), engaged (1). All are computed from
         the inputs and the state of the previous tick (no added delay).
-    State (updated every Ts): [σ_prev (3), have_prev, engaged].
+    State (updated every Ts, the `period`): SlidingModeState (σ_prev, have_prev, engaged).
     """
 
-    def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, timer=None):
+    def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, period=0.02):
         super().__init__()
+        if not period > 0:
+            raise ValueError(f"the control period must be positive, got {period}")
         self._config = config.validate()
+        self._period = period
         self._n = num_joints
         self._kc = np.asarray(config.kc, dtype=float)
-        self._timer = timer
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._Jn_port = self.DeclareVectorInputPort("Jn", 6 * num_joints)
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
         self._gain_port = self.DeclareVectorInputPort("switching_gain", 3)
-        engaged0 = 1.0 if config.approach_speed == 0 else 0.0
-        self._state_index = self.DeclareDiscreteState(np.array([0, 0, 0, 0.0, engaged0]))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
+        x0 = SlidingModeState(np.zeros(len(SlidingModeState._fields)))
+        x0.engaged = 1.0 if config.approach_speed == 0 else 0.0
+        self._state_index = self.DeclareDiscreteState(np.asarray(x0))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         tickets_phi = {self.input_port_ticket(self._wrench_port.get_index()), self.xd_ticket()}
         self._constraints = DeclareCachedValue(self, "sigma, phi, engaged",
                                                self._compute_constraints, tickets_phi)
@@ -107,12 +112,14 @@ class SlidingModeForceTask(LeafSystem):
     def _compute_constraints(self, context):
         cfg = self._config
         F = self._wrench_port.Eval(context)
-        x = context.get_discrete_state(self._state_index).get_value()
+        x = SlidingModeState(context.get_discrete_state(self._state_index).get_value())
         sigma = constraint_sigma(F, cfg.fz_ref)
-        sigma_prev = x[:3] if x[3] > 0 else sigma
-        phi = modified_constraint(sigma, sigma_prev, self._kc, cfg.period)
+        sigma_prev = (np.array([x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta])
+                      if x.have_prev > 0 else sigma)
+        phi = modified_constraint(sigma, sigma_prev, self._kc, self._period)
         # A press in the reference's direction engages, not a pull of the same size.
-        engaged = x[4] > 0 or F[2] * np.sign(cfg.fz_ref) >= cfg.engage_fraction * abs(cfg.fz_ref)
+        engaged = (x.engaged > 0
+                   or F[2] * np.sign(cfg.fz_ref) >= cfg.engage_fraction * abs(cfg.fz_ref))
         return sigma, phi, engaged
 
     def _Jn(self, context):
@@ -152,5 +159,7 @@ class SlidingModeForceTask(LeafSystem):
     @timed
     def _update(self, context, discrete_state):
         sigma, _, engaged = self._sigma_phi_engaged(context)
-        discrete_state.set_value(self._state_index,
-                                 np.concatenate([sigma, [1.0, 1.0 if engaged else 0.0]]))
+        x = SlidingModeState(np.zeros(len(SlidingModeState._fields)))
+        x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta = sigma
+        x.have_prev, x.engaged = 1.0, 1.0 if engaged else 0.0
+        discrete_state.set_value(self._state_index, np.asarray(x))

@@ -9,27 +9,60 @@ along its own axis.
 """
 
 import dataclasses
+import enum
 from typing import List
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.systems.timing import timed
 
-ABORT_REASONS = {
-    0: "",
-    1: "singular configuration: Level 1's Kc·Jn lost full row rank",
-    2: "normal force beyond its limit",
-    3: "torque beyond the sensor's range",
-    4: "joint near its position limit",
-    5: "joint near its velocity limit",
-    6: "contact lost after engagement",
-    7: "non-finite sensor value",
-    8: "stale sensor value",
-    9: "non-finite joint velocity command",
-    10: "joints not following the command (a collision?)",
+
+class AbortReason(enum.IntEnum):
+    """Why the supervisor stopped the robot (the `reason` of its status)."""
+    NONE = 0
+    SINGULAR = 1
+    FORCE = 2
+    TORQUE = 3
+    JOINT_POSITION = 4
+    JOINT_VELOCITY = 5
+    CONTACT_LOST = 6
+    NONFINITE_SENSOR = 7
+    STALE_SENSOR = 8
+    NONFINITE_COMMAND = 9
+    NOT_FOLLOWING = 10
+
+    @property
+    def message(self) -> str:
+        return ABORT_MESSAGES[self]
+
+
+ABORT_MESSAGES = {
+    AbortReason.NONE: "",
+    AbortReason.SINGULAR: "singular configuration: Level 1's Kc·Jn lost full row rank",
+    AbortReason.FORCE: "normal force beyond its limit",
+    AbortReason.TORQUE: "torque beyond the sensor's range",
+    AbortReason.JOINT_POSITION: "joint near its position limit",
+    AbortReason.JOINT_VELOCITY: "joint near its velocity limit",
+    AbortReason.CONTACT_LOST: "contact lost after engagement",
+    AbortReason.NONFINITE_SENSOR: "non-finite sensor value",
+    AbortReason.STALE_SENSOR: "stale sensor value",
+    AbortReason.NONFINITE_COMMAND: "non-finite joint velocity command",
+    AbortReason.NOT_FOLLOWING: "joints not following the command (a collision?)",
 }
-STATUS_SIZE = 4  # [aborted, reason code, t_abort, retracting]
+# The same messages by code (the name earlier releases used).
+ABORT_REASONS = {int(reason): message for reason, message in ABORT_MESSAGES.items()}
+
+# The status output: aborted (0/1), reason (an AbortReason), t_abort (s), retracting (0/1).
+SupervisorStatus = namedview("SupervisorStatus", ["aborted", "reason", "t_abort", "retracting"])
+STATUS_SIZE = len(SupervisorStatus._fields)
+# The supervisor's scalar memory: the status, then since when (s, NaN: not now) the joints
+# are not following and the contact is missing, how many periods the reading has not
+# changed, the stop's factor on the command held over the period, and when the press was
+# released during a retraction (s, NaN: not yet).
+SupervisorMemory = namedview("SupervisorMemory", list(SupervisorStatus._fields) + [
+    "not_following_since", "no_contact_since", "stale_count", "stop_factor", "released_at"])
 
 
 @dataclasses.dataclass
@@ -108,7 +141,8 @@ class Supervisor(LeafSystem):
 
     Input ports: qdot_command (n), wrench (6, what the controller reads), arm_state (2n),
         Jn (6n, tool frame), level1_min_singular_value (1), engaged (1).
-    Output ports: qdot_safe (n), status (4: aborted, reason code, t_abort, retracting).
+    Output ports: qdot_safe (n), status (SupervisorStatus: aborted, reason, t_abort,
+        retracting).
 
     The rules are checked at each control tick, in the discrete update, on the inputs of that
     tick. qdot_safe is computed from the command and the state only, so it costs nothing
@@ -118,19 +152,16 @@ class Supervisor(LeafSystem):
     a retraction along the tool's -z axis until the press is released (plus a clearance),
     within retract_time. An abort found at tick k shapes
     what the robot receives from tick k on, like the command computed at tick k.
-    State: [aborted, reason, t_abort, retracting, q̇ at abort (n), last finite q̇ (n),
-            not following since (s, NaN: following), no contact since (s, NaN: in contact),
-            stale count, previous wrench (6), stop factor, retraction q̇ (n),
-            press released at (s, NaN: not yet)].
+    State (discrete groups): memory (SupervisorMemory), q̇ at the abort (n), the last finite
+        q̇ command (n), the previous reading (6), the retraction's q̇ (n).
     """
 
     def __init__(self, config: SupervisorConfig, fz_ref: float, q_lower, q_upper, v_limit,
-                 period: float = 0.02, timer=None):
+                 period: float = 0.02):
         super().__init__()
         self._config = config.validate()
         self._fz_ref = fz_ref
         self._period = period
-        self._timer = timer
         n = len(q_lower)
         self._n = n
         self._q_lower, self._q_upper = np.asarray(q_lower), np.asarray(q_upper)
@@ -141,9 +172,14 @@ class Supervisor(LeafSystem):
         self._Jn = self.DeclareVectorInputPort("Jn", 6 * n)
         self._sigma_min = self.DeclareVectorInputPort("level1_min_singular_value", 1)
         self._engaged = self.DeclareVectorInputPort("engaged", 1)
-        x0 = np.concatenate([np.zeros(4), np.zeros(n), np.zeros(n), [np.nan, np.nan, 0.0],
-                             np.full(6, np.nan), [1.0], np.zeros(n), [np.nan]])
-        self._x = self.DeclareDiscreteState(x0)
+        memory = SupervisorMemory(np.zeros(len(SupervisorMemory._fields)))
+        memory.not_following_since = memory.no_contact_since = np.nan
+        memory.stop_factor, memory.released_at = 1.0, np.nan
+        self._memory = self.DeclareDiscreteState(np.asarray(memory))
+        self._qdot_abort = self.DeclareDiscreteState(n)
+        self._qdot_last = self.DeclareDiscreteState(n)
+        self._wrench_prev = self.DeclareDiscreteState(np.full(6, np.nan))
+        self._qdot_retract = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort(
             "qdot_safe", n, self._calc_qdot,
@@ -155,112 +191,121 @@ class Supervisor(LeafSystem):
     def config(self):
         return self._config
 
-    def _slices(self):
-        n = self._n
-        return (slice(4, 4 + n), slice(4 + n, 4 + 2 * n), 4 + 2 * n, 5 + 2 * n, 6 + 2 * n,
-                slice(7 + 2 * n, 13 + 2 * n), 13 + 2 * n, slice(14 + 2 * n, 14 + 3 * n),
-                14 + 3 * n)
+    def memory(self, context) -> SupervisorMemory:
+        """The scalar memory at `context` (a copy, by name)."""
+        return SupervisorMemory(context.get_discrete_state(self._memory).get_value().copy())
 
-    def _check(self, context, x):
-        """(reason code or 0, not-following since, no-contact since, stale count)."""
+    def _check(self, context, memory, wrench_prev) -> AbortReason:
+        """The first rule broken at this tick (NONE if none); updates memory's counters."""
         cfg = self._config
-        q_abort, q_last, i_follow, i_contact, i_stale, s_prev, _, _, _ = self._slices()
         F = self._wrench.Eval(context)
         arm = self._state.Eval(context)
         q, v = arm[:self._n], arm[self._n:]
         engaged = self._engaged.Eval(context)[0] > 0
-        not_following, no_contact, stale = x[i_follow], x[i_contact], x[i_stale]
-        counters = lambda: (not_following, no_contact, stale)  # noqa: E731
         if not np.all(np.isfinite(F)):
-            return (7,) + counters()
-        stale = stale + 1 if np.array_equal(F, x[s_prev]) else 0
+            return AbortReason.NONFINITE_SENSOR
+        memory.stale_count = memory.stale_count + 1 if np.array_equal(F, wrench_prev) else 0
         t = context.get_time()
         # Since when (NaN: not now) the contact is missing / the joints are not following.
         if engaged and abs(F[2]) < cfg.contact_force:
-            no_contact = t if np.isnan(no_contact) else no_contact
+            if np.isnan(memory.no_contact_since):
+                memory.no_contact_since = t
         else:
-            no_contact = np.nan
+            memory.no_contact_since = np.nan
         command = self._command.Eval(context)
         if not np.all(np.isfinite(command)):
-            return (9,) + counters()
+            return AbortReason.NONFINITE_COMMAND
         # At a tick the command input still shows what was sent over the last period (the
         # controller updates at the same tick): that is what the joints should be following.
-        following_error = np.max(np.abs(v - command))
-        if following_error > cfg.tracking_error_limit:
-            not_following = t if np.isnan(not_following) else not_following
+        if np.max(np.abs(v - command)) > cfg.tracking_error_limit:
+            if np.isnan(memory.not_following_since):
+                memory.not_following_since = t
         else:
-            not_following = np.nan
-        if stale >= cfg.stale_periods:
-            return (8,) + counters()
+            memory.not_following_since = np.nan
+        if memory.stale_count >= cfg.stale_periods:
+            return AbortReason.STALE_SENSOR
         if engaged and self._sigma_min.Eval(context)[0] < cfg.min_singular_value:
-            return (1,) + counters()
+            return AbortReason.SINGULAR
         fz_limit = min(cfg.force_limit_factor * abs(self._fz_ref), cfg.force_range[2])
         if abs(F[2]) > fz_limit or np.any(np.abs(F[:2]) > np.asarray(cfg.force_range[:2])):
-            return (2,) + counters()
+            return AbortReason.FORCE
         if np.any(np.abs(F[3:]) > np.asarray(cfg.torque_range)):
-            return (3,) + counters()
+            return AbortReason.TORQUE
         margin = cfg.joint_position_margin
         if np.any(q < self._q_lower + margin) or np.any(q > self._q_upper - margin):
-            return (4,) + counters()
+            return AbortReason.JOINT_POSITION
         if np.any(np.abs(v) > cfg.joint_velocity_fraction * self._v_limit):
-            return (5,) + counters()
-        if t - no_contact > cfg.contact_lost_time:
-            return (6,) + counters()
-        if t - not_following > cfg.tracking_error_time:
-            return (10,) + counters()
-        return (0,) + counters()
+            return AbortReason.JOINT_VELOCITY
+        if t - memory.no_contact_since > cfg.contact_lost_time:
+            return AbortReason.CONTACT_LOST
+        if t - memory.not_following_since > cfg.tracking_error_time:
+            return AbortReason.NOT_FOLLOWING
+        return AbortReason.NONE
 
     @timed
     def _update(self, context, discrete_state):
         cfg = self._config
-        (q_abort, q_last, i_follow, i_contact, i_stale, s_prev, i_factor, s_retract,
-         i_release) = self._slices()
-        x = context.get_discrete_state(self._x).get_value().copy()
+        memory = self.memory(context)
+        qdot_last = context.get_discrete_state(self._qdot_last).get_value().copy()
+        qdot_abort = context.get_discrete_state(self._qdot_abort).get_value()
+        wrench_prev = context.get_discrete_state(self._wrench_prev).get_value()
         t = context.get_time()
         command = self._command.Eval(context)
-        if cfg.enabled and x[0] == 0:
-            reason, x[i_follow], x[i_contact], x[i_stale] = self._check(context, x)
+        if cfg.enabled and not memory.aborted:
+            reason = self._check(context, memory, wrench_prev)
             F = self._wrench.Eval(context)
             if np.all(np.isfinite(F)):
-                x[s_prev] = F
+                discrete_state.set_value(self._wrench_prev, F)
             if np.all(np.isfinite(command)):
-                x[q_last] = command
+                qdot_last = command.copy()
             if reason:
                 # Latch the abort: stop from the last finite command.
-                x[0], x[1], x[2] = 1.0, reason, t
-                x[3] = 1.0 if reason == 2 else 0.0
-                x[q_abort] = x[q_last]
+                memory.aborted, memory.reason, memory.t_abort = 1.0, float(reason), t
+                memory.retracting = 1.0 if reason == AbortReason.FORCE else 0.0
+                qdot_abort = qdot_last
         elif np.all(np.isfinite(command)):
-            x[q_last] = command
-        if x[0] > 0:
+            qdot_last = command.copy()
+        retract = np.zeros(self._n)
+        if memory.aborted:
             # The stop held over [t, t + Ts): zero by stop_time after the abort.
-            elapsed = t - x[2]
-            x[i_factor] = max(0.0, 1.0 - (elapsed + self._period) / cfg.stop_time)
-            x[s_retract] = 0.0
-            if x[3] > 0:
-                F = self._wrench.Eval(context)
-                if np.isnan(x[i_release]) and np.isfinite(F[2]) and abs(F[2]) < cfg.contact_force:
-                    x[i_release] = t
-                end = x[2] + cfg.retract_time
-                if not np.isnan(x[i_release]):
-                    end = min(end, x[i_release] + cfg.retract_clearance)
-                # Speed held over [t, t + Ts): up over retract_ramp, down before `end`.
-                shape = float(np.clip(min((elapsed + self._period) / cfg.retract_ramp,
-                                          (end - t - self._period) / cfg.retract_ramp), 0, 1))
-                Jn = self._Jn.Eval(context).reshape(6, self._n)
-                if shape > 0 and np.all(np.isfinite(Jn)):
-                    twist = np.array([0, 0, -cfg.retract_speed * shape, 0, 0, 0])
-                    x[s_retract] = np.linalg.pinv(Jn) @ twist
-        discrete_state.set_value(self._x, x)
+            elapsed = t - memory.t_abort
+            memory.stop_factor = max(0.0, 1.0 - (elapsed + self._period) / cfg.stop_time)
+            if memory.retracting:
+                retract = self._retraction(context, memory, elapsed)
+        discrete_state.set_value(self._memory, np.asarray(memory))
+        discrete_state.set_value(self._qdot_last, qdot_last)
+        discrete_state.set_value(self._qdot_abort, qdot_abort)
+        discrete_state.set_value(self._qdot_retract, retract)
+
+    def _retraction(self, context, memory, elapsed):
+        """q̇ that backs the tool off along its -z axis over [t, t + Ts), after over-force."""
+        cfg = self._config
+        t = context.get_time()
+        F = self._wrench.Eval(context)
+        if np.isnan(memory.released_at) and np.isfinite(F[2]) and abs(F[2]) < cfg.contact_force:
+            memory.released_at = t
+        end = memory.t_abort + cfg.retract_time
+        if not np.isnan(memory.released_at):
+            end = min(end, memory.released_at + cfg.retract_clearance)
+        # Speed held over [t, t + Ts): up over retract_ramp, down before `end`.
+        shape = float(np.clip(min((elapsed + self._period) / cfg.retract_ramp,
+                                  (end - t - self._period) / cfg.retract_ramp), 0, 1))
+        Jn = self._Jn.Eval(context).reshape(6, self._n)
+        if shape > 0 and np.all(np.isfinite(Jn)):
+            twist = np.array([0, 0, -cfg.retract_speed * shape, 0, 0, 0])
+            return np.linalg.pinv(Jn) @ twist
+        return np.zeros(self._n)
 
     def _calc_qdot(self, context, output):
-        q_abort, q_last, *_, i_factor, s_retract, _ = self._slices()
-        x = context.get_discrete_state(self._x).get_value()
-        if x[0] > 0:
-            output.SetFromVector(x[i_factor] * x[q_abort] + x[s_retract])
+        memory = SupervisorMemory(context.get_discrete_state(self._memory).get_value())
+        if memory.aborted:
+            output.SetFromVector(
+                memory.stop_factor * context.get_discrete_state(self._qdot_abort).get_value()
+                + context.get_discrete_state(self._qdot_retract).get_value())
             return
         command = self._command.Eval(context)
-        output.SetFromVector(command if np.all(np.isfinite(command)) else x[q_last])
+        output.SetFromVector(command if np.all(np.isfinite(command))
+                             else context.get_discrete_state(self._qdot_last).get_value())
 
     def _calc_status(self, context, output):
-        output.SetFromVector(context.get_discrete_state(self._x).get_value()[:STATUS_SIZE])
+        output.SetFromVector(context.get_discrete_state(self._memory).get_value()[:STATUS_SIZE])

@@ -22,13 +22,12 @@ class SwitchingGainAdapter(LeafSystem):
     """
 
     def __init__(self, config: SwitchingGainConfig = SwitchingGainConfig(), period: float = 0.02,
-                 num_constraints: int = 3, timer=None):
+                 num_constraints: int = 3):
         super().__init__()
         if not period > 0:
             raise ValueError(f"the control period must be positive, got {period}")
         self._law = make_gain_law(config, num_constraints)
         self._period = period
-        self._timer = timer
         c = self._law.num_channels
         self._channels = c
         x0 = np.concatenate([self._law.initial_values(), self._law.initial_state()])

@@ -18,14 +18,13 @@ class TaskPrioritySolver(LeafSystem):
     """
 
     def __init__(self, task_rows: Sequence[int], num_joints: int = 7,
-                 rcond: float = DEFAULT_RCOND, timer=None):
+                 rcond: float = DEFAULT_RCOND):
         super().__init__()
         if len(task_rows) == 0:
             raise ValueError("the solver needs at least one task")
         self._rows = [int(r) for r in task_rows]
         self._n = num_joints
         self._rcond = rcond
-        self._timer = timer
         self._ports = []
         for i, rows in enumerate(self._rows, start=1):
             A = self.DeclareVectorInputPort(f"A_{i}", rows * num_joints)

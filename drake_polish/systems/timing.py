@@ -1,8 +1,16 @@
-"""TickTimer: wall time spent in the controller's Python systems, per control tick."""
+"""TickTimer: wall time spent in the controller's Python systems, per control tick.
 
+The runner installs a timer around a simulation (`with timer.installed(): ...`); the
+controller's callbacks, decorated with `timed`, report to the installed timer, and cost one
+attribute read when none is installed. No system takes a timer as an argument.
+"""
+
+import contextlib
 import time
 
 import numpy as np
+
+_installed = None  # the TickTimer callbacks report to, while a `with timer.installed()` runs
 
 
 class TickTimer:
@@ -31,11 +39,21 @@ class TickTimer:
         durations = self.tick_durations_us()
         return float(np.median(durations)) if durations.size else float("nan")
 
+    @contextlib.contextmanager
+    def installed(self):
+        """Makes this the timer that `timed` callbacks report to, for the `with` block."""
+        global _installed
+        previous, _installed = _installed, self
+        try:
+            yield self
+        finally:
+            _installed = previous
+
 
 def timed(method):
-    """Decorates a LeafSystem callback (self, context, ...) to report to self._timer."""
+    """Decorates a LeafSystem callback (self, context, ...) to report to the installed timer."""
     def wrapper(self, context, *args):
-        timer = self._timer
+        timer = _installed
         if timer is None or timer.depth > 0:
             return method(self, context, *args)
         timer.depth += 1

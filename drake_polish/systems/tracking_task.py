@@ -17,7 +17,6 @@ class TrackingTaskConfig:
     """Level 2 (Sections 4.2, 8.1).
 
     Attributes:
-        period: Ts (s).
         k_tv: K_T,v (1/s); 5 in the paper.
         k_tp: K_T,p (1/s²); 3 in the paper.
         tracked_axes: the components of p = [x y z alpha beta gamma] the task tracks. All six
@@ -25,14 +24,11 @@ class TrackingTaskConfig:
             1 leaves (rank 7 - 3 = 4) and Level 3 has none. The polishing scenarios track
             x, y and gamma, which leaves the seventh joint's self-motion to Level 3.
     """
-    period: float = 0.02
     k_tv: float = 5.0
     k_tp: float = 3.0
     tracked_axes: List[str] = dataclasses.field(default_factory=lambda: list(POSE_AXES))
 
     def validate(self):
-        if not self.period > 0:
-            raise ValueError(f"the control period must be positive, got {self.period}")
         for name in ("k_tv", "k_tp"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"tracking gain {name} must be > 0, got {getattr(self, name)}")
@@ -51,18 +47,20 @@ class TrackingTask(LeafSystem):
     State: [p_ref_prev (6), ṗ_ref_prev (6), J_prev (6·nv), have_prev].
     """
 
-    def __init__(self, config=TrackingTaskConfig(), num_joints=7, timer=None):
+    def __init__(self, config=TrackingTaskConfig(), num_joints=7, period=0.02):
         super().__init__()
+        if not period > 0:
+            raise ValueError(f"the control period must be positive, got {period}")
         self._config = config.validate()
+        self._period = period
         self._n = num_joints
         self._rows = axes_to_rows(config.tracked_axes)
-        self._timer = timer
         self._pose_port = self.DeclareVectorInputPort("pose", 6)
         self._J_port = self.DeclareVectorInputPort("J", 6 * num_joints)
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
         self._ref_port = self.DeclareVectorInputPort("pose_ref", 6)
         self._state_index = self.DeclareDiscreteState(np.zeros(12 + 6 * num_joints + 1))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self._cached_derivatives = DeclareCachedValue(
             self, "p_ref, derivatives, J, Jdot", self._compute_derivatives,
             {self.input_port_ticket(self._ref_port.get_index()),
@@ -82,7 +80,7 @@ class TrackingTask(LeafSystem):
         return self._cached_derivatives(context)
 
     def _compute_derivatives(self, context):
-        Ts = self._config.period
+        Ts = self._period
         x = context.get_discrete_state(self._state_index).get_value()
         p_ref = self._ref_port.Eval(context)
         J = self._J_port.Eval(context).reshape(6, self._n)

@@ -15,13 +15,11 @@ class VelocityCommandIntegrator(LeafSystem):
     Input port: qddot_command (n). Output port: qdot_command (n). State: q̇c.
     """
 
-    def __init__(self, period: float = 0.02, num_joints: int = 7, qdot_initial=None,
-                 timer=None):
+    def __init__(self, period: float = 0.02, num_joints: int = 7, qdot_initial=None):
         super().__init__()
         if not period > 0:
             raise ValueError(f"the control period must be positive, got {period}")
         self._period = period
-        self._timer = timer
         x0 = np.zeros(num_joints) if qdot_initial is None else np.asarray(qdot_initial, float)
         self._input = self.DeclareVectorInputPort("qddot_command", num_joints)
         state = self.DeclareDiscreteState(x0)
