@@ -1,6 +1,7 @@
 """The `drake-polish` command line.
 
     drake-polish run [SCENARIO ...] [--out DIR] [--duration S] [--no-recording] [--graphviz] [--force]
+    drake-polish bench [SCENARIO ...] [--duration S] [--window S] [--json F] [--readme F]
     drake-polish fk Q1 ... Q7 [--json]
     drake-polish design [--f-fc HZ] [--f-rc HZ] [...]
 
@@ -60,10 +61,16 @@ def cmd_run(args) -> int:
     loaded = [load_scenario(path) for path in paths]
     options = RunOptions(duration=args.duration, recording=not args.no_recording,
                          graphviz=args.graphviz, force=args.force)
+    jobs = args.jobs if args.jobs is not None else min(len(paths), os.cpu_count() or 1)
+    if jobs < 1:
+        raise UsageError(f"{jobs} must be a whole number >= 1", key="--jobs", value=jobs)
     results = {}
-    for path, scenario, target in zip(paths, loaded, targets):
-        print(f"{path} -> {target}", file=sys.stderr)
-        results[path.stem] = (run_scenario(scenario, target, options), target)
+    if jobs == 1 or len(paths) == 1:
+        for path, scenario, target in zip(paths, loaded, targets):
+            print(f"{path} -> {target}", file=sys.stderr)
+            results[path.stem] = (run_scenario(scenario, target, options), target)
+    else:
+        results = _run_in_parallel(paths, loaded, targets, options, jobs)
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")
     if not args.scenarios:
@@ -71,6 +78,34 @@ def cmd_run(args) -> int:
         table = write_comparison({n: m for n, (m, _) in results.items()}, out / "comparison.md")
         print(table)
     return 0
+
+
+def _run_in_parallel(paths, loaded, targets, options, jobs):
+    """The scenarios in `jobs` processes (one run per core); a line as each one ends."""
+    import concurrent.futures
+    import dataclasses
+    import multiprocessing
+    import time
+    from drake_polish.runner import run_scenario_data
+    from drake_polish.scenario import read_scenario_data
+    quiet = dataclasses.replace(options, progress_stream=None)
+    start = time.perf_counter()
+    results = {}
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = {}
+        for path, scenario, target in zip(paths, loaded, targets):
+            print(f"{path} -> {target}", file=sys.stderr)
+            futures[pool.submit(run_scenario_data, read_scenario_data(path), str(path),
+                                target, quiet)] = (path, target)
+        for future in concurrent.futures.as_completed(futures):
+            path, target = futures[future]
+            metrics = future.result()
+            print(f"  {path.stem}: {metrics.get('status', 'completed')} after "
+                  f"{time.perf_counter() - start:.1f} s (real-time factor "
+                  f"{metrics.get('real_time_factor') or float('nan'):.2f})", file=sys.stderr)
+            results[path.stem] = (metrics, target)
+    return {path.stem: results[path.stem] for path in paths}
 
 
 def cmd_fk(args) -> int:
@@ -90,6 +125,22 @@ def cmd_fk(args) -> int:
     else:
         for key, value in report.items():
             print(f"{key}:\n{np.array2string(np.array(value), precision=6, suppress_small=True)}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from drake_polish.bench import main_bench
+    if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
+        raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
+                         value=args.duration)
+    if not (args.window > 0 and math.isfinite(args.window)):
+        raise UsageError(f"{args.window} must be a finite number > 0 s", key="--window",
+                         value=args.window)
+    names = args.scenarios or ["comparison_asg"]
+    for name in names:
+        resolve_scenario(name)
+    print(main_bench(names, args.duration, args.window, args.json, args.readme,
+                     parallel=not args.serial))
     return 0
 
 
@@ -113,7 +164,23 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-recording", action="store_true", help="skip the Meshcat recording")
     run.add_argument("--graphviz", action="store_true", help="write the diagram's graph")
     run.add_argument("--force", action="store_true", help="replace an existing results folder")
+    run.add_argument("--jobs", type=int, help="scenarios run at once, one process each "
+                                              "(default: one per core, at most one per "
+                                              "scenario)")
     run.set_defaults(func=cmd_run)
+    bench = sub.add_parser("bench", help="speed and accuracy of the defaults beside a 1 ms "
+                                          "reference")
+    bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",
+                       help="scenario files or shipped names (default: comparison_asg)")
+    bench.add_argument("--duration", type=float, help="simulated seconds (default: the "
+                                                      "scenario's)")
+    bench.add_argument("--window", type=float, default=10.0,
+                       help="seconds of the instrumented run that splits a step (default 10)")
+    bench.add_argument("--json", help="also write the measurements to this file")
+    bench.add_argument("--readme", help="replace the bench section of this README")
+    bench.add_argument("--serial", action="store_true",
+                       help="run the two configurations one after the other")
+    bench.set_defaults(func=cmd_bench)
     fk = sub.add_parser("fk", help="forward kinematics and Jacobians at a configuration")
     fk.add_argument("q", nargs="*", metavar="Q", help="7 joint angles (rad)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")

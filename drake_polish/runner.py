@@ -36,7 +36,8 @@ from drake_polish.scenario import LoadedScenario, PolishingScenario, check_polis
 from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 from drake_polish.systems.timing import TickTimer
 
-__all__ = ["RunOptions", "SimulationResult", "run_scenario", "run_polishing_scenario",
+__all__ = ["RunOptions", "SimulationResult", "run_scenario", "run_scenario_data",
+           "run_polishing_scenario",
            "simulate_polishing", "results_folder", "OutputExistsError"]
 
 
@@ -246,6 +247,11 @@ def _collect(built, context, scenario, outcome: _Outcome, wall, timer) -> Simula
         data = logger.FindLog(context)
         log[name] = data.data().copy()
         times = data.sample_times().copy()
+    # A run that raised during a publish may have logged some signals of its last sample
+    # and not others: keep the samples every signal has.
+    n = min([times.size] + [values.shape[1] for values in log.values()])
+    times = times[:n]
+    log = {name: values[:, :n] for name, values in log.items()}
     reason = outcome.reason
     if outcome.status == "aborted":
         reason += _abort_detail(log, times, outcome.t_abort, scenario)
@@ -306,6 +312,14 @@ def run_scenario(loaded: LoadedScenario, out_dir: Path,
             from drake_polish.dc_motor_study import run_dc_motor_scenario
             return run_dc_motor_scenario(loaded.scenario, tmp_dir)
         return _run_polishing(loaded, tmp_dir, options)
+
+
+def run_scenario_data(data: dict, source: str, out_dir: Path,
+                      options: RunOptions = RunOptions()) -> dict:
+    """run_scenario of scenario data (plain YAML data, as a file or a sweep gives it): what
+    a worker process is sent, since Drake's config structs do not pickle."""
+    from drake_polish.scenario import scenario_from_data
+    return run_scenario(scenario_from_data(data, source), out_dir, options)
 
 
 def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -> dict:

@@ -44,6 +44,7 @@ Imperfections the controller must tolerate, with their magnitudes:
 
 import dataclasses
 import functools
+import math
 from typing import List
 
 import numpy as np
@@ -71,29 +72,58 @@ TCP_FRAME = "tcp"
 BASE_FRAME = "base"
 PLATE_THICKNESS = 0.003
 PLATE_CONTACT_DEPTH = 0.02  # the plate's compliant collision box (models/scene/plate.sdf)
+# The plant step (s), chosen by the convergence study in the README (Performance): the
+# comparison's metrics at 4 ms lie within the tolerances of a 1 ms reference; at 5 ms the
+# arm's tracking of the circle drifts by 2.4 mm.
+DEFAULT_PLANT_STEP = 0.004
+
+
+# The servo's bandwidth per joint (Hz): what the servo of the earlier 2 ms model measured
+# (a 70 Hz command lag and 70 Hz PD loops, one plant step late), f_RC ≈ 30 Hz of Section
+# 8.1 on the shoulder and elbow; the wrist joints are slower, their friction dwarfing their
+# inertia.
+SERVO_BANDWIDTH_HZ = (30.1, 30.1, 30.1, 30.3, 29.0, 27.4, 22.8)
 
 
 @dataclasses.dataclass
 class JointServoConfig:
     """Sawyer's low-level joint velocity controller (as simulated).
 
+    Each joint: the commanded velocity passes a first-order lag, is integrated to a position
+    target, and a stiff PD loop (implicit in the plant's solver) follows it. The servo is
+    defined by its response: each joint follows a step of commanded velocity with the time
+    constant of a first-order lag at bandwidth_hz, whatever the plant step (the lag's corner
+    is found for the step, see servo_lag_frequencies: the PD's implicit discretization slows
+    it as the step grows, and the lag makes up for it).
+
     Attributes:
-        servo_lag_hz: corner frequency of the first-order lag on the commanded velocity (Hz).
+        bandwidth_hz: per joint, or one value for all (Hz); f_RC of Section 8.1.
         pd_frequency_hz: natural frequency of each joint's PD loop, per the joint's own
-            inertia at the initial configuration (Hz).
+            inertia at the initial configuration (Hz): its stiffness against forces.
         pd_damping_ratio: damping ratio of each joint's PD loop (-).
         gravity_compensation: feed forward the arm's (with sensor and tool) gravity torques.
     """
-    servo_lag_hz: float = 70.0
+    bandwidth_hz: List[float] = dataclasses.field(default_factory=lambda: list(SERVO_BANDWIDTH_HZ))
     pd_frequency_hz: float = 70.0
     pd_damping_ratio: float = 1.0
     gravity_compensation: bool = True
 
     def validate(self):
-        for name in ("servo_lag_hz", "pd_frequency_hz", "pd_damping_ratio"):
+        for name in ("pd_frequency_hz", "pd_damping_ratio"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if len(self.bandwidth_hz) == 0 or any(not f > 0 for f in self.bandwidth_hz):
+            raise ValueError(f"bandwidth_hz must be positive (Hz), got {list(self.bandwidth_hz)}")
         return self
+
+    def bandwidths(self, n: int) -> np.ndarray:
+        """The bandwidth of each of n joints (Hz)."""
+        f = np.asarray(self.bandwidth_hz, dtype=float)
+        if f.size == 1:
+            return np.full(n, f[0])
+        if f.size != n:
+            raise ValueError(f"bandwidth_hz has {f.size} values for {n} joints")
+        return f
 
 
 @dataclasses.dataclass
@@ -108,7 +138,7 @@ class StationConfig:
         plate_support: what holds the plate.
     """
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
-        time_step=0.002, discrete_contact_approximation="lagged",
+        time_step=DEFAULT_PLANT_STEP, discrete_contact_approximation="lagged",
         use_sampled_output_ports=False,
         contact_model="hydroelastic_with_fallback"))
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
@@ -153,29 +183,95 @@ def arm_limits(plant: MultibodyPlant):
             np.array([j.velocity_upper_limits()[0] for j in joints]))
 
 
-def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
-    """(kp, kd) per joint: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω at configuration q.
-
-    M_ii is the joint's inertia at q and b_i its viscous friction. The b_i·ω term keeps the
-    wrist joints, whose friction (5 N·m·s/rad) dwarfs their inertia, from lagging by b/kp:
-    without it joint 7 follows a velocity step at 1.6 Hz instead of ~30 Hz.
-    """
+def _joint_inertia_and_friction(arm_plant: MultibodyPlant, q):
     context = arm_plant.CreateDefaultContext()
     arm_plant.SetPositions(context, q)
     M = np.diag(arm_plant.CalcMassMatrix(context))
     b = np.array([j.default_damping() for j in arm_joints(arm_plant)])
+    return M, b
+
+
+def _pd_gains(M, b, w, zeta):
+    """kp = M·ω² + b·ω, kd = 2ζ·M·ω. The b·ω term keeps the wrist joints, whose friction
+    (5 N·m·s/rad) dwarfs their inertia, from lagging by b/kp."""
+    return M * w * w + b * w, 2 * zeta * M * w
+
+
+def servo_step_response(M, b, w, zeta, lag_hz, h, duration):
+    """q̇/q̇c of one joint after a unit step of commanded velocity, at t = 0, h, 2h, ...
+
+    The discrete servo as the station simulates it: the command lag and its integral to
+    the position target (a feedthrough LinearSystem at step h), then the PD acting
+    implicitly in the plant's step, M(v⁺ - v)/h = -kp(q + h·v⁺ - q_d) - kd(v⁺ - v_d) - b·v⁺,
+    q⁺ = q + h·v⁺ (SAP's PD and joint damping). The joint alone: its inertia M (kg·m²),
+    friction b (N·m·s/rad); w the PD's natural frequency (rad/s).
+    """
+    kp, kd = _pd_gains(M, b, w, zeta)
+    a = math.exp(-2 * math.pi * lag_hz * h)
+    D = M + h * (h * kp + kd + b)
+    v_f = q_d = q = v = 0.0
+    response = [0.0]
+    for _ in range(int(round(duration / h))):
+        v_f = a * v_f + (1 - a)       # the lag's output over this step (feedthrough)
+        q_d = q_d + h * v_f
+        v = (M * v - h * kp * (q - q_d) + h * kd * v_f) / D
+        q = q + h * v
+        response.append(v)
+    return np.array(response)
+
+
+def _time_constant(response, h):
+    """The time at which a unit step response first reaches 1 - 1/e (interpolated)."""
+    target = 1 - math.exp(-1)
+    k = int(np.argmax(response >= target))
+    if response[k] < target:
+        return math.inf
+    return h * (k - 1 + (target - response[k - 1]) / (response[k] - response[k - 1]))
+
+
+def servo_lag_frequencies(arm_plant: MultibodyPlant, q, config: JointServoConfig,
+                          h: float) -> np.ndarray:
+    """The command lag's corner (Hz) of each joint so that the simulated servo at plant step
+    h follows a velocity step with the time constant 1/(2π·bandwidth_hz) (bisection on the
+    model of servo_step_response, each joint with its own inertia at q and friction)."""
+    M, b = _joint_inertia_and_friction(arm_plant, q)
+    bandwidths = config.bandwidths(len(M))
     w = 2 * np.pi * config.pd_frequency_hz
-    return M * w * w + b * w, 2 * config.pd_damping_ratio * M * w
+    lags = np.empty(len(M))
+    for i in range(len(M)):
+        target = 1.0 / (2 * np.pi * bandwidths[i])
+        lo, hi = 0.1, 1e5
+        for _ in range(60):
+            mid = math.sqrt(lo * hi)
+            tau = _time_constant(servo_step_response(
+                M[i], b[i], w, config.pd_damping_ratio, mid, h, 10 * target + 10 * h), h)
+            lo, hi = (mid, hi) if tau > target else (lo, mid)
+        if hi > 0.99e5:
+            raise ValueError(f"station.servo: joint {i} cannot follow a velocity step at "
+                             f"{bandwidths[i]:g} Hz with a {config.pd_frequency_hz:g} Hz PD at "
+                             f"a {h:g} s plant step (raise pd_frequency_hz)")
+        lags[i] = math.sqrt(lo * hi)
+    return lags
+
+
+def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
+    """(kp, kd) per joint at configuration q: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω."""
+    M, b = _joint_inertia_and_friction(arm_plant, q)
+    return _pd_gains(M, b, 2 * np.pi * config.pd_frequency_hz, config.pd_damping_ratio)
 
 
 def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
-    """Discrete [v_f; q_des]: v_f low-passes q̇c at lag_hz, q_des integrates v_f."""
-    a = np.exp(-2 * np.pi * lag_hz * time_step)
+    """Discrete [v_f; q_des]: v_f low-passes q̇c at lag_hz (per joint), q_des integrates v_f.
+
+    The output is the state after this step's update (a feedthrough of q̇c): the plant's
+    step that starts now already works toward it, instead of one step later.
+    """
+    a = np.diag(np.exp(-2 * np.pi * np.asarray(lag_hz) * time_step))
     I = np.eye(n)
-    A = np.block([[a * I, 0 * I], [time_step * a * I, I]])
-    B = np.vstack([(1 - a) * I, time_step * (1 - a) * I])
-    C = np.block([[0 * I, I], [I, 0 * I]])   # output [q_des; v_des]
-    D = np.zeros((2 * n, n))
+    A = np.block([[a, 0 * I], [time_step * a, I]])
+    B = np.vstack([I - a, time_step * (I - a)])
+    C = np.block([[time_step * a, I], [a, 0 * I]])   # output [q_des⁺; v_des⁺]
+    D = np.vstack([time_step * (I - a), I - a])
     system = LinearSystem(A, B, C, D, time_step)
     system.configure_default_state(np.concatenate([np.zeros(n), q_initial]))
     return system
@@ -214,7 +310,9 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     if config.plant.time_step <= 0:
         raise ValueError("the station needs a discrete plant (plant.time_step > 0)")
 
-    _AddJointServo(builder, plant, arm_plant, config.servo, q_initial)
+    _AddJointServo(builder, plant, arm_plant, config.servo, q_initial,
+                   servo_lag_frequencies(arm_plant, q_initial, config.servo,
+                                         config.plant.time_step))
     _AddWristSensor(builder, plant, config.sensor)
     _AddPlateSupport(builder, plant, config.plate_support)
     builder.ExportOutput(plant.get_state_output_port(arm), "arm_state")
@@ -230,7 +328,7 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     return station
 
 
-def _AddJointServo(builder, plant, arm_plant, servo: JointServoConfig, q_initial):
+def _AddJointServo(builder, plant, arm_plant, servo: JointServoConfig, q_initial, lag_hz):
     """Sawyer's joint velocity servo: velocity limits, servo lag, integration to the
     position target of the plant's PD actuators, and gravity compensation."""
     arm = plant.GetModelInstanceByName(ARM_MODEL)
@@ -238,7 +336,7 @@ def _AddJointServo(builder, plant, arm_plant, servo: JointServoConfig, q_initial
     _, _, v_limit = arm_limits(plant)
     saturation = builder.AddNamedSystem("velocity_limits", Saturation(-v_limit, v_limit))
     lag = builder.AddNamedSystem("joint_servo", _servo_lag_integrator(
-        n, plant.time_step(), servo.servo_lag_hz, q_initial))
+        n, plant.time_step(), lag_hz, q_initial))
     builder.Connect(saturation.get_output_port(), lag.get_input_port())
     builder.ExportInput(saturation.get_input_port(), "qdot_command")
     builder.Connect(lag.get_output_port(), plant.get_desired_state_input_port(arm))
@@ -265,8 +363,7 @@ def _AddWristSensor(builder, plant, sensor_config: ForceTorqueSensorConfig):
     builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
     noise = builder.AddNamedSystem(
         "sensor_noise", RandomSource(RandomDistribution.kGaussian, 6, plant.time_step()))
-    noise_std = np.array([sensor_config.force_noise_std] * 3
-                         + [sensor_config.torque_noise_std] * 3)
+    noise_std = np.array(sensor_config.noise_std_at(plant.time_step()))
     noise_gain = builder.AddNamedSystem("sensor_noise_std", Gain(noise_std))
     noisy = builder.AddNamedSystem("sensor_adder", Adder(2, 6))
     builder.Connect(noise.get_output_port(), noise_gain.get_input_port())
@@ -285,8 +382,8 @@ def _AddPlateSupport(builder, plant, support_config: PlateSupportConfig):
     builder.Connect(plant.get_body_poses_output_port(), support.GetInputPort("body_poses"))
     builder.Connect(plant.get_state_output_port(plate_body.model_instance()),
                     support.GetInputPort("plate_state"))
-    builder.Connect(support.GetOutputPort("spatial_forces"),
-                    plant.get_applied_spatial_force_input_port())
+    builder.Connect(support.GetOutputPort("generalized_forces"),
+                    plant.get_applied_generalized_force_input_port())
     builder.ExportOutput(support.GetOutputPort("support_state"), "support_state")
 
 

@@ -17,11 +17,13 @@ def step(system, context):
 
 
 def test_default_coefficient_is_exp_minus_2pi_f_h():
-    """The default filter (73 Hz, 2 ms) has a = exp(-2π·73·0.002) = 0.39958 on every channel."""
+    """The default filter (73 Hz, 4 ms, the default plant step) has a = exp(-2π·73·0.004) =
+    0.15966 on every channel; at 2 ms it would be 0.39958."""
     system = ForceSensorFilter()
-    a_hand = 0.3995784930516494  # exp(-0.917345...) evaluated once by hand
+    a_hand = 0.15966297210942698  # exp(-1.834690...) evaluated once by hand
     assert system.coefficient == pytest.approx(a_hand, rel=1e-14)
-    assert low_pass_coefficient(73.0, 0.002) == pytest.approx(a_hand, rel=1e-14)
+    assert low_pass_coefficient(73.0, 0.004) == pytest.approx(a_hand, rel=1e-14)
+    assert low_pass_coefficient(73.0, 0.002) == pytest.approx(0.3995784930516494, rel=1e-14)
     np.testing.assert_allclose(system.A(), a_hand * np.eye(6), rtol=1e-14, atol=0)
     np.testing.assert_allclose(system.B(), (1 - a_hand) * np.eye(6), rtol=1e-14, atol=0)
 

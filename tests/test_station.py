@@ -133,11 +133,14 @@ def test_gravity_compensation_holds_the_arm():
     np.testing.assert_allclose(q, config.q_initial, atol=1e-3)
 
 
-@pytest.mark.parametrize("joint, low, high", [(0, 27.0, 33.0), (3, 27.0, 33.0), (6, 20.0, 26.0)])
-def test_joint_servo_bandwidth_is_near_30_hz(joint, low, high):
-    """A step in commanded joint velocity is followed with the time constant of a 30 Hz lag
-    on the shoulder and elbow (joints 1 and 4) and of a 23 Hz lag on the last wrist joint."""
+@pytest.mark.parametrize("time_step", [0.001, 0.002, 0.004])
+@pytest.mark.parametrize("joint", [0, 3, 6])
+def test_joint_servo_bandwidth_holds_at_every_plant_step(joint, time_step):
+    """A step in commanded joint velocity is followed with the time constant of the servo's
+    bandwidth (30 Hz on the shoulder and elbow, 23 Hz on the last wrist joint) within 1.5 Hz,
+    at a 1, 2 or 4 ms plant step (the default is 4 ms): the servo means f_RC at any step."""
     config = StationConfig()
+    config.plant.time_step = time_step
     station = MakePolishingStation(config)
     context = station.CreateDefaultContext()
     port = station.GetInputPort("qdot_command")
@@ -148,16 +151,43 @@ def test_joint_servo_bandwidth_is_near_30_hz(joint, low, high):
     step[joint] = 0.1
     port.FixValue(context, step)
     t0 = context.get_time()
-    times, velocity = [], []
-    while context.get_time() < t0 + 0.1:
-        simulator.AdvanceTo(context.get_time() + 0.002)
+    times, velocity = [0.0], [0.0]
+    while context.get_time() < t0 + 0.1 - 1e-9:
+        simulator.AdvanceTo(context.get_time() + time_step)
         times.append(context.get_time() - t0)
         velocity.append(station.GetOutputPort("arm_state").Eval(context)[7 + joint])
     velocity = np.array(velocity) / 0.1
     tau = np.interp(1 - np.exp(-1), velocity, times)
     bandwidth_hz = 1 / (2 * np.pi * tau)
-    assert low < bandwidth_hz < high, bandwidth_hz
+    assert bandwidth_hz == pytest.approx(config.servo.bandwidths(7)[joint], abs=1.5)
     assert velocity[-1] == pytest.approx(1.0, abs=0.05)
+    assert velocity.max() < 1.05  # no ringing
+
+
+def test_servo_lag_is_calibrated_to_the_bandwidth():
+    """The command lag found for a step reproduces the servo's bandwidth in the joint model
+    it is found with, and a faster servo needs a faster lag."""
+    from drake_polish.station import (JointServoConfig, _joint_inertia_and_friction,
+                                      _time_constant, servo_lag_frequencies,
+                                      servo_step_response)
+    arm_plant = MakeArmPlant()
+    q = StationConfig().q_initial
+    slow, fast = JointServoConfig(bandwidth_hz=[20.0]), JointServoConfig(bandwidth_hz=[35.0])
+    lags_slow = servo_lag_frequencies(arm_plant, q, slow, 0.004)
+    lags_fast = servo_lag_frequencies(arm_plant, q, fast, 0.004)
+    assert np.all(lags_fast > lags_slow)
+    M, b = _joint_inertia_and_friction(arm_plant, q)
+    response = servo_step_response(M[0], b[0], 2 * np.pi * 70.0, 1.0, lags_slow[0], 0.004, 0.2)
+    assert 1 / (2 * np.pi * _time_constant(response, 0.004)) == pytest.approx(20.0, rel=1e-6)
+
+
+def test_an_impossible_servo_bandwidth_is_refused():
+    """A bandwidth the PD cannot reach at the step (a 70 Hz PD cannot follow at 200 Hz)
+    raises a ValueError naming the joint and the fix."""
+    config = StationConfig()
+    config.servo.bandwidth_hz = [200.0]
+    with pytest.raises(ValueError, match="raise pd_frequency_hz"):
+        MakePolishingStation(config)
 
 
 def test_servo_clips_commanded_velocity_to_the_limits():

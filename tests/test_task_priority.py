@@ -194,3 +194,22 @@ def test_projectors_idempotent_symmetric_and_annihilate_higher_tasks():
     # N_1 is the orthogonal projector onto null(A1): Z Zᵀ
     Z = null_basis(A1)
     np.testing.assert_allclose(projectors[0], Z @ Z.T, atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_solve_agrees_with_the_recursion(seed):
+    """prioritized_solve_fast (the solver system's path) gives prioritized_solve's x to
+    rounding, and A_1's singular values, on controller-shaped tasks: full rank, a level 2
+    nearly dependent on level 1 (a truncated singular value), a zero task, and A_3 = I."""
+    from drake_polish.core.task_priority import prioritized_solve_fast
+    rng = np.random.default_rng(seed)
+    A1, A2 = rng.normal(size=(3, 7)), rng.normal(size=(3, 7))
+    if seed % 3 == 1:
+        A2[2] = 0.5 * A1[0] + 1e-4 * A2[1]
+    if seed % 3 == 2:
+        A2[:] = 0.0
+    tasks = [(A1, rng.normal(size=3)), (A2, rng.normal(size=3)), (np.eye(7), rng.normal(size=7))]
+    expected = prioritized_solve(tasks)
+    x, s1 = prioritized_solve_fast([A for A, _ in tasks], [b for _, b in tasks])
+    np.testing.assert_allclose(x, expected, rtol=0, atol=1e-12 * max(1.0, np.abs(expected).max()))
+    np.testing.assert_allclose(s1, np.linalg.svd(A1, compute_uv=False), rtol=1e-14)

@@ -48,13 +48,14 @@ def test_rcond_drops_small_singular_values():
 
 
 def test_controller_shaped_tasks_equal_core_prioritized_solve():
-    """Tasks of 3, 3 and 7 rows on 7 joints give core.prioritized_solve's q̈c."""
+    """Tasks of 3, 3 and 7 rows on 7 joints give core.prioritized_solve's q̈c (the solver's
+    faster recursion agrees to rounding)."""
     rng = np.random.default_rng(11)
     tasks = [(rng.normal(size=(3, 7)), rng.normal(size=3)),
              (rng.normal(size=(3, 7)), rng.normal(size=3)),
              (np.eye(7), rng.normal(size=7))]
     qddot, sigma_min = solve(TaskPrioritySolver([3, 3, 7]), tasks)
-    np.testing.assert_array_equal(qddot, prioritized_solve(tasks, 0.01))
+    np.testing.assert_allclose(qddot, prioritized_solve(tasks, 0.01), rtol=0, atol=1e-12)
     assert sigma_min == pytest.approx(np.linalg.svd(tasks[0][0], compute_uv=False)[-1],
                                       rel=1e-12)
 
@@ -66,8 +67,8 @@ def test_ports_are_read_in_priority_order():
     t2 = (rng.normal(size=(6, 7)), rng.normal(size=6))  # 9 rows on 7 joints: they conflict
     a, _ = solve(TaskPrioritySolver([3, 6]), [t1, t2])
     b, _ = solve(TaskPrioritySolver([6, 3]), [t2, t1])
-    np.testing.assert_array_equal(a, prioritized_solve([t1, t2]))
-    np.testing.assert_array_equal(b, prioritized_solve([t2, t1]))
+    np.testing.assert_allclose(a, prioritized_solve([t1, t2]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b, prioritized_solve([t2, t1]), rtol=0, atol=1e-12)
     assert not np.allclose(a, b)
 
 

@@ -19,6 +19,7 @@ at zero (their integrals are not). Optional lower/upper bounds are off by defaul
 """
 
 import dataclasses
+import math
 from typing import List, Optional
 
 import numpy as np
@@ -248,22 +249,33 @@ class M5(SwitchingGainLaw):
         return np.concatenate([w0, np.full(self.num_constraints * n, np.nan)])
 
     def _step(self, state, phi, ts):
+        # Scalar arithmetic on a handful of values (this runs every control period, and
+        # numpy's per-call cost would dominate); the same operations as the description.
         n = int(self.config.relax_samples)
-        c = self.num_channels
-        w_prev = state[:c]
-        history = state[c:].reshape(n, self.num_constraints)  # row 0 = s(k-1)
-        signs = np.vstack([np.sign(phi), history])           # row 0 = s(k)
-        products = signs[:-1] * signs[1:]                     # n rows, NaN where missing
-        valid = ~np.isnan(products)
-        crossed = np.any(valid & (products < 0), axis=0)
-        same = np.all(~valid | (products > 0), axis=0) & np.any(valid, axis=0)
-        d = np.where(crossed, -1.0, np.where(same, 1.0, 0.0))
+        c, m = self.num_channels, self.num_constraints
+        x = state.tolist()
+        w_prev = x[:c]
+        signs = [[_sign(v) for v in phi.tolist()]] + [x[c + j * m:c + (j + 1) * m]
+                                                      for j in range(n)]  # row 0 = s(k)
+        crossed, same = [], []
+        for i in range(m):
+            products = [signs[j][i] * signs[j + 1][i] for j in range(n)]
+            valid = [p for p in products if p == p]  # NaN: a sample not there yet
+            crossed.append(any(p < 0 for p in valid))
+            same.append(bool(valid) and all(p > 0 for p in valid))
         if c == 1:
-            d = np.array([-1.0 if np.all(crossed) else (1.0 if np.any(same) else 0.0)])
-        w = np.abs(w_prev + ts * self.config.mu * d)
-        w = self._bound(w)
-        next_state = np.concatenate([w, signs[:-1].reshape(-1)])
-        return next_state, w
+            d = [-1.0 if all(crossed) else (1.0 if any(same) else 0.0)]
+        else:
+            d = [-1.0 if crossed[i] else (1.0 if same[i] else 0.0) for i in range(m)]
+        step = ts * self.config.mu
+        w = self._bound(np.array([abs(w_prev[i] + step * d[i]) for i in range(c)]))
+        history = [v for row in signs[:-1] for v in row]
+        return np.array(w.tolist() + history), w
+
+
+def _sign(v: float) -> float:
+    """np.sign of a float: ±1, 0 for 0, NaN for NaN."""
+    return 1.0 if v > 0 else (-1.0 if v < 0 else (0.0 if v == 0 else math.nan))
 
 
 _LAW_CLASSES = {

@@ -60,3 +60,69 @@ def prioritized_solve(
         N = N @ (np.eye(n) - AN_pinv @ AN)
         projectors.append(N)
     return (x, projectors) if return_projectors else x
+
+
+def prioritized_solve_fast(As, bs, rcond: float = DEFAULT_RCOND):
+    """prioritized_solve for the controller's tick: (x, singular values of A_1).
+
+    The same recursion in fewer operations (it runs every control period), agreeing with
+    prioritized_solve to rounding (tested):
+    * no checks (shapes are fixed when the solver is built);
+    * (A_i N)^+ r as V^T((U^T r)/s) from the SVD, without forming the pseudoinverse;
+    * N_i = N_{i-1} - V_i^T V_i: (A_i N)^+ (A_i N) = V_i^T V_i projects onto the row space of
+      A_i N_{i-1}, which lies in the range of the orthogonal projector N_{i-1};
+    * a level whose A_i is the identity uses (I·N)^+ = N (N is an orthogonal projector);
+    * the last level's projector is not formed.
+    """
+    n = As[0].shape[1]
+    x = np.zeros(n)
+    N = None
+    s1 = None
+    last = len(As) - 1
+    for i, (A, b) in enumerate(zip(As, bs)):
+        if N is not None and _is_identity(A):
+            x = x + N @ (b - x)
+            continue
+        AN = A if N is None else A @ N
+        U, s, Vt = _thin_svd(AN)
+        if s1 is None:
+            s1 = s
+        if s[0] <= 1e-12:
+            continue
+        r = b - A @ x
+        if s[-1] >= rcond * s[0]:  # all kept (the usual case): no masking
+            V = Vt
+            x = x + V.T @ ((U.T @ r) / s)
+        else:
+            keep = s >= rcond * s[0]
+            V = Vt[keep]
+            x = x + V.T @ ((U[:, keep].T @ r) / s[keep])
+        if i < last:
+            N = (_eye(n) if N is None else N) - V.T @ V
+    return x, s1
+
+
+_EYES = {}
+
+
+def _eye(n):
+    eye = _EYES.get(n)
+    if eye is None:
+        eye = _EYES[n] = np.eye(n)
+        eye.flags.writeable = False
+    return eye
+
+
+def _is_identity(A) -> bool:
+    return A.shape[0] == A.shape[1] and np.array_equal(A, _eye(A.shape[0]))
+
+
+try:  # numpy's own gufunc behind np.linalg.svd(full_matrices=False), without its wrapper
+    from numpy.linalg import _umath_linalg
+
+    def _thin_svd(A):
+        return _umath_linalg.svd_s(A, signature="d->ddd")
+    _thin_svd(np.eye(2, 3))
+except (ImportError, AttributeError, TypeError):  # another numpy: the public call
+    def _thin_svd(A):
+        return np.linalg.svd(A, full_matrices=False)

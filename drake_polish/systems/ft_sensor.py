@@ -15,22 +15,35 @@ class ForceTorqueSensorConfig:
     Attributes:
         compensate_tool_weight: subtract the tool's own weight (as a sensor tared before
             contact does, but exactly at every orientation).
-        force_noise_std: standard deviation of white noise on Fx, Fy, Fz (N), added at the
-            plant rate before the 73 Hz filter. 0.03 N is of the order of a Nano25's
-            resolution at its lowest calibration.
+        force_noise_std: standard deviation of white noise on Fx, Fy, Fz (N) per sample of
+            period noise_sample_period, added before the 73 Hz filter. 0.03 N is of the
+            order of a Nano25's resolution at its lowest calibration.
         torque_noise_std: the same for Fα, Fβ, Fγ (N·m).
+        noise_sample_period: the sample period the two standard deviations are given at
+            (s). The station samples the noise at its plant step h with the same spectral
+            density, std·sqrt(noise_sample_period / h), so that what passes the filter does
+            not depend on the step.
     Readings are not clipped to the sensor's range; the supervisor's force_range and
     torque_range (SupervisorConfig, the Nano25 SI-25-0.25's by default) stop the robot.
     """
     compensate_tool_weight: bool = True
     force_noise_std: float = 0.03
     torque_noise_std: float = 3e-4
+    noise_sample_period: float = 0.002
 
     def validate(self):
         if not (self.force_noise_std >= 0 and self.torque_noise_std >= 0):
             raise ValueError(f"noise standard deviations must be >= 0, got "
                              f"{self.force_noise_std}, {self.torque_noise_std}")
+        if not self.noise_sample_period > 0:
+            raise ValueError(f"noise_sample_period must be > 0 s, got "
+                             f"{self.noise_sample_period}")
         return self
+
+    def noise_std_at(self, time_step: float):
+        """Per-sample standard deviations [force x3, torque x3] at sample period time_step."""
+        scale = (self.noise_sample_period / time_step) ** 0.5
+        return [self.force_noise_std * scale] * 3 + [self.torque_noise_std * scale] * 3
 
 
 class ForceTorqueSensor(LeafSystem):
@@ -62,25 +75,25 @@ class ForceTorqueSensor(LeafSystem):
         if tcp_frame.body().index() != tool.index():
             raise ValueError("the TCP frame must be attached to the tool body")
         self._tool_mass = tool.default_mass() if config.compensate_tool_weight else 0.0
-        self._weight_W = self._tool_mass * plant.gravity_field().gravity_vector()
+        self._weight_W = tuple((self._tool_mass * plant.gravity_field().gravity_vector()).tolist())
         X_TcpTool = self._X_ToolTcp.inverse()
         X_TcpJc = X_TcpTool @ self._X_ToolJc
         self._R_TcpJc = X_TcpJc.rotation().matrix().tolist()
         self._R_TcpTool = X_TcpTool.rotation().matrix().tolist()
-        self._p_JcTcp_Tcp = tuple(-X_TcpJc.translation())
-        self._p_TcpCom_Tcp = tuple(X_TcpTool @ tool.default_com())
+        self._p_JcTcp_Tcp = tuple((-X_TcpJc.translation()).tolist())
+        self._p_TcpCom_Tcp = tuple((X_TcpTool @ tool.default_com()).tolist())
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
-        self.DeclareVectorOutputPort("wrench", 6, self._calc_wrench)
+        self.DeclareVectorOutputPort("wrench", 6, self._calc_wrench,
+                                     {self.all_input_ports_ticket()})
 
     def _calc_wrench(self, context, output):
         # Plain float arithmetic: this runs at every plant step (numpy's per-call cost on
         # 3-vectors would dominate).
-        F_Jc_Jc = self._reaction_port.Eval(context)[self._joint_index]
-        tau = F_Jc_Jc.rotational().tolist()
-        f = F_Jc_Jc.translational().tolist()
+        c = self._reaction_port.Eval(context)[self._joint_index].get_coeffs().tolist()
+        tau, f = c[:3], c[3:]
         R = self._R_TcpJc
         # Re-express in the TCP frame and shift the moment from Jc to the TCP:
         # τ_Tcp = τ_Jc - p_JcTcp × f.
@@ -95,11 +108,13 @@ class ForceTorqueSensor(LeafSystem):
                t_T[1] - (pz * f_T[0] - px * f_T[2]),
                t_T[2] - (px * f_T[1] - py * f_T[0])]
         if self._tool_mass > 0:
-            # The tool's weight at its COM, in the TCP frame, moment about the TCP.
-            R_WT = self._poses_port.Eval(context)[self._tool_index].rotation().matrix()
-            g = (R_WT.T @ self._weight_W).tolist()
-            w = [self._R_TcpTool[i][0] * g[0] + self._R_TcpTool[i][1] * g[1]
-                 + self._R_TcpTool[i][2] * g[2] for i in range(3)]
+            # The tool's weight at its COM, in the TCP frame, moment about the TCP:
+            # w_Tcp = R_TcpTool · R_ToolW · (m g).
+            X = self._poses_port.Eval(context)[self._tool_index].GetAsMatrix34().tolist()
+            gx, gy, gz = self._weight_W
+            g = [X[0][i] * gx + X[1][i] * gy + X[2][i] * gz for i in range(3)]
+            Q = self._R_TcpTool
+            w = [Q[i][0] * g[0] + Q[i][1] * g[1] + Q[i][2] * g[2] for i in range(3)]
             rx, ry, rz = self._p_TcpCom_Tcp
             f_T = [f_T[0] + w[0], f_T[1] + w[1], f_T[2] + w[2]]
             t_T = [t_T[0] + ry * w[2] - rz * w[1], t_T[1] + rz * w[0] - rx * w[2],

@@ -1,5 +1,7 @@
 """GroundTruth: what the simulator knows and the controller does not, for the metrics."""
 
+import math
+
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
@@ -37,18 +39,21 @@ class GroundTruth(LeafSystem):
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._wrench_true = self.DeclareVectorInputPort("wrench_true", 6)
-        self.DeclareVectorOutputPort("truth", len(GROUND_TRUTH_FIELDS), self._calc)
+        self.DeclareVectorOutputPort("truth", len(GROUND_TRUTH_FIELDS), self._calc,
+                                     {self.all_input_ports_ticket()})
 
     def _calc(self, context, output):
         poses = self._poses.Eval(context)
         X_WP = poses[self._plate_index]
-        X_PT = X_WP.inverse() @ poses[self._tool_index] @ self._X_ToolTcp
-        z_T = X_PT.rotation().matrix()[:, 2]
-        tilt = np.degrees(np.arccos(np.clip(-z_T[2], -1.0, 1.0)))
+        X_WT = poses[self._tool_index] @ self._X_ToolTcp
+        X_PT = X_WP.InvertAndCompose(X_WT)
+        R_PT = X_PT.rotation().matrix()
+        z_T = R_PT[:, 2]
+        tilt = math.degrees(math.acos(min(1.0, max(-1.0, -float(z_T[2])))))
         # The force on the tool from the plate, in the world, along the plate's normal.
         f_T = self._wrench_true.Eval(context)[:3]
-        R_WT = poses[self._tool_index].rotation().matrix() @ self._X_ToolTcp.rotation().matrix()
-        normal_force = -float((R_WT @ f_T) @ X_WP.rotation().matrix()[:, 2])
+        R_WP = X_WP.rotation().matrix()
+        normal_force = -float((X_WT.rotation().matrix() @ f_T) @ R_WP[:, 2])
         contact = 1.0 if np.linalg.norm(f_T) > CONTACT_FORCE_N else 0.0
         q = X_WP.rotation().ToQuaternion()
         output.SetFromVector(np.concatenate([

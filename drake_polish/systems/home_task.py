@@ -45,7 +45,8 @@ class HomeConfigurationTask(LeafSystem):
         self._n = n
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
         self.DeclareVectorOutputPort("A", n * n, self._calc_A, {self.nothing_ticket()})
-        self.DeclareVectorOutputPort("b", n, self._calc_b)
+        self.DeclareVectorOutputPort("b", n, self._calc_b,
+                                     {self.input_port_ticket(self._state_port.get_index())})
 
     def _calc_A(self, context, output):
         output.SetFromVector(np.eye(self._n).reshape(-1))

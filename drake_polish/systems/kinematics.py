@@ -1,33 +1,54 @@
 """ToolKinematics: the paper's pose p and Jacobians J, Jn of a frame, from a MultibodyPlant."""
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_polish.core.angles import angular_velocity_map, paper_angles_from_rotation
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
+
+
+# Drake's spatial velocity Jacobian is [angular; linear]; the paper's Jn is [linear; angular].
+_PAPER_ROWS = [3, 4, 5, 0, 1, 2]
 
 
 def paper_pose_and_jacobians(plant, context, frame_E, frame_B):
     """(p, J, Jn) of frame E relative to frame B at the plant context's configuration.
 
-    p = [x y z α β γ]: position of E in B and the paper's angles, R_BE = Rx(α)Ry(β)Rz(γ).
+    p = [x y z α β γ]: position of E in B and the paper's angles, R_BE = Rx(α)Ry(β)Rz(γ)
+    (core.angles.paper_angles_from_rotation, here in scalar arithmetic: it runs at every
+    control tick).
     Jn: geometric Jacobian of E expressed in E, [linear; angular] (6 x nv).
-    J: analytic Jacobian, ṗ = J q̇: J = [R_BE 0; 0 M⁻¹ R_BE] Jn (GetRobotJacobian).
+    J: analytic Jacobian, ṗ = J q̇: J = [R_BE 0; 0 M⁻¹ R_BE] Jn (GetRobotJacobian), with M
+    of core.angles.angular_velocity_map inverted in closed form (det M = cos β).
     """
-    X_BE = plant.CalcRelativeTransform(context, frame_B, frame_E)
-    R = X_BE.rotation().matrix()
-    angles = paper_angles_from_rotation(R)
-    p = np.concatenate([X_BE.translation(), angles])
-    # Drake's spatial velocity Jacobian is [angular; linear]; the paper's is [linear; angular].
-    J_spatial_E = plant.CalcJacobianSpatialVelocity(
-        context, JacobianWrtVariable.kV, frame_E, np.zeros(3), frame_B, frame_E)
-    Jn = np.vstack([J_spatial_E[3:], J_spatial_E[:3]])
-    J = np.vstack([R @ Jn[:3], np.linalg.solve(angular_velocity_map(angles[0], angles[1]),
-                                               R @ Jn[3:])])
+    X = plant.CalcRelativeTransform(context, frame_B, frame_E).GetAsMatrix34()
+    R = X[:, :3]
+    r = R.tolist()
+    if abs(r[2][2]) < 1e-6 and abs(r[1][2]) < 1e-6:
+        alpha = 0.0
+        beta = math.atan2(r[0][2], r[2][2])
+        gamma = math.atan2(r[1][0], r[1][1])
+    else:
+        alpha = math.atan2(-r[1][2], r[2][2])
+        beta = math.atan2(r[0][2], math.cos(alpha) * r[2][2] - math.sin(alpha) * r[1][2])
+        gamma = math.atan2(-r[0][1], r[0][0])
+    p = np.array([X[0, 3], X[1, 3], X[2, 3], alpha, beta, gamma])
+    Jn = plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, frame_E, _ZERO3, frame_B, frame_E)[_PAPER_ROWS]
+    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+    M_inv = np.array([[1.0, sa * sb / cb, -ca * sb / cb], [0.0, ca, sa],
+                      [0.0, -sa / cb, ca / cb]])
+    J = np.empty_like(Jn)
+    J[:3] = R @ Jn[:3]
+    J[3:] = (M_inv @ R) @ Jn[3:]
     return p, J, Jn
+
+
+_ZERO3 = np.zeros(3)
 
 
 class ToolKinematics(LeafSystem):
@@ -57,9 +78,10 @@ class ToolKinematics(LeafSystem):
         self._kinematics = DeclareCachedValue(
             self, "p, J, Jn", self._compute,
             {self.input_port_ticket(self._state_port.get_index())})
-        self.DeclareVectorOutputPort("pose", 6, self._calc_pose)
-        self.DeclareVectorOutputPort("J", 6 * nv, self._calc_J)
-        self.DeclareVectorOutputPort("Jn", 6 * nv, self._calc_Jn)
+        tickets = {self._kinematics.ticket()}  # the input, not time
+        self.DeclareVectorOutputPort("pose", 6, self._calc_pose, tickets)
+        self.DeclareVectorOutputPort("J", 6 * nv, self._calc_J, tickets)
+        self.DeclareVectorOutputPort("Jn", 6 * nv, self._calc_Jn, tickets)
 
     def evaluate(self, q):
         """(p, J, Jn) at joint angles q, outside any simulation (e.g. at build time)."""
@@ -75,7 +97,7 @@ class ToolKinematics(LeafSystem):
         self._plant.SetPositions(plant_context, self._state_port.Eval(context)[:self._nq])
         p, J, Jn = paper_pose_and_jacobians(self._plant, plant_context, self._frame_E,
                                             self._frame_B)
-        return p, J.reshape(-1), Jn.reshape(-1)
+        return p, J.ravel(), Jn.ravel()
 
     @timed
     def _calc_pose(self, context, output):

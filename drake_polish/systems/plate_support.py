@@ -40,6 +40,7 @@ Output ports: spatial_forces (to the plant's applied_spatial_force input), suppo
     deflection u (m), the sheet point s_x, s_y under the tool (m, plate frame).
 """
 
+import bisect
 import dataclasses
 import math
 from typing import List
@@ -155,6 +156,32 @@ def keyframe_table(keyframes: List[SupportKeyframe]):
     return times, rows
 
 
+class _Schedule:
+    """The keyframe table as plain floats, for the per-step lookup (numpy's per-call cost
+    dominates on 8-vectors): values at t, and whether the support frame is still there."""
+
+    def __init__(self, table):
+        times, rows = table
+        self.times = [float(x) for x in times]
+        self.rows = [[float(x) for x in row] for row in rows]
+        # Segment i runs from keyframe i-1 to i; the frame does not move over it when the
+        # offset and angles of its two ends are equal.
+        self.still = [True] + [self.rows[i - 1][:6] == self.rows[i][:6]
+                               for i in range(1, len(self.rows))] + [True]
+
+    def at(self, t: float):
+        """(row of values at t, index of the keyframe whose frame holds there or None)."""
+        times, rows = self.times, self.rows
+        if t <= times[0] or len(times) == 1:
+            return rows[0], 0
+        if t >= times[-1]:
+            return rows[-1], len(rows) - 1
+        i = bisect.bisect_right(times, t)
+        w = (t - times[i - 1]) / (times[i] - times[i - 1])
+        a, b = rows[i - 1], rows[i]
+        return [(1 - w) * x + w * y for x, y in zip(a, b)], (i if self.still[i] else None)
+
+
 def interpolate_keyframes(table, t: float):
     """(offset, rpy_rad, stiffness_scale, lift) at time t, held beyond the ends."""
     times, rows = table
@@ -236,19 +263,31 @@ class PlateSupport(LeafSystem):
         self._weight_support = tuple(-self._mass * plant.gravity_field().gravity_vector())
         I = plate_body.default_rotational_inertia().CopyToFullMatrix3()
         self._inplane_inertia = float(I[0, 0])
+        # The support's forces are explicit in the plant's step h (computed from the state at
+        # its start): a damper c on an inertia m is stable there only for c·h/m < 2, and
+        # rings beyond 1. Each damping coefficient is capped at m/h (at a 4 ms step that
+        # lowers only the in-plane fixturing's, from a damping ratio of 1 to 0.67).
+        h = plant.time_step()
+        self._c_max_translation = self._mass / h if h > 0 else math.inf
+        self._c_max_rotation = self._inplane_inertia / h if h > 0 else math.inf
         corner = np.asarray(config.held_corner, dtype=float)
         self._corner_distance = float(np.linalg.norm(corner))
         self._diagonal = tuple(corner / self._corner_distance)
         self._keyframes = keyframe_table(config.keyframes)
+        self._schedule = _Schedule(self._keyframes)
         # The support's pose at each keyframe, computed once: between two keyframes that do
-        # not move it (most of a run) the interpolated pose is one of these.
-        self._keyframe_poses = {}
-        for row in self._keyframes[1]:
-            key = tuple(row[:6])
-            self._keyframe_poses.setdefault(key, self._compute_support_pose(row[:3], row[3:6]))
+        # not move it (most of a run) the pose is one of these.
+        self._keyframe_poses = [self._compute_support_pose(np.array(row[:3]), np.array(row[3:6]))
+                                for row in self._schedule.rows]
+        self._p_ToolTcp = tuple(float(x) for x in self._p_ToolTcp)
+        floating = _floating_joint(plant, plate_body)
         self._R_WF = plant.CalcRelativeTransform(
             plant.CreateDefaultContext(), plant.world_frame(),
-            _floating_joint(plant, plate_body).frame_on_parent()).rotation().matrix().tolist()
+            floating.frame_on_parent()).rotation().matrix().tolist()
+        # Where the plate's six generalized forces go in the plant's (torque about the
+        # plate origin, then force, both in the floating joint's parent frame F).
+        self._num_velocities = plant.num_velocities()
+        self._plate_velocity_start = floating.velocity_start()
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._plate_state_port = self.DeclareVectorInputPort("plate_state", 13)
@@ -260,14 +299,24 @@ class PlateSupport(LeafSystem):
             "spatial_forces",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc_forces, {self._evaluation.ticket()})
+        # The same forces as generalized forces of the whole plant (zero but for the
+        # plate's floating joint): a vector input of the plant, cheaper per step.
+        self.DeclareVectorOutputPort("generalized_forces", self._num_velocities,
+                                     self._calc_generalized_forces,
+                                     {self._evaluation.ticket()})
         self.DeclareVectorOutputPort("support_state", SUPPORT_STATE_SIZE, self._calc_state,
                                      {self._evaluation.ticket()})
 
     def support_pose(self, t: float):
         """(p_WS, R_WS, z, x, y axes of S): the unloaded sheet's frame at time t."""
-        offset, rpy, _, _ = interpolate_keyframes(self._keyframes, t)
-        pose = self._keyframe_poses.get(tuple(offset) + tuple(rpy))
-        return pose if pose is not None else self._compute_support_pose(offset, rpy)
+        return self._support_at(t)[0]
+
+    def _support_at(self, t: float):
+        """(pose of S as support_pose gives it, stiffness scale, lift) at time t."""
+        row, still = self._schedule.at(t)
+        pose = (self._keyframe_poses[still] if still is not None else
+                self._compute_support_pose(np.array(row[:3]), np.array(row[3:6])))
+        return pose, row[6], row[7]
 
     def _compute_support_pose(self, offset, rpy):
         pivot = np.asarray(self._config.pivot, dtype=float)
@@ -276,7 +325,8 @@ class PlateSupport(LeafSystem):
                     @ RigidTransform(-pivot))
         X_WS = self._X_W_rest @ X_rest_S
         R = X_WS.rotation().matrix()
-        return (tuple(X_WS.translation()), R, tuple(R[:, 2]), tuple(R[:, 0]), tuple(R[:, 1]))
+        return (tuple(X_WS.translation().tolist()), R, tuple(R[:, 2].tolist()),
+                tuple(R[:, 0].tolist()), tuple(R[:, 1].tolist()))
 
     def _evaluate(self, context):
         """(torque, force, state) at the current context: everything both ports need.
@@ -285,20 +335,22 @@ class PlateSupport(LeafSystem):
         per-call overhead on 3-vectors would dominate the simulation's cost.
         """
         cfg = self._config
-        t = context.get_time()
-        _, _, scale, lift = interpolate_keyframes(self._keyframes, t)
-        p_WS, R_WS, z_S, x_S, y_S = self.support_pose(t)
+        (p_WS, R_WS, z_S, x_S, y_S), scale, lift = self._support_at(context.get_time())
         poses = self._poses_port.Eval(context)
-        X_WP = poses[self._plate_index]
-        R_WP = X_WP.rotation().matrix().tolist()
-        p_WP = X_WP.translation().tolist()
+        X_WP = poses[self._plate_index].GetAsMatrix34().tolist()
+        R_WP = [X_WP[0][:3], X_WP[1][:3], X_WP[2][:3]]
+        p_WP = (X_WP[0][3], X_WP[1][3], X_WP[2][3])
         # The plate's floating joint is relative to its (fixed) parent frame F.
         v = self._plate_state_port.Eval(context)[7:].tolist()
         w_WP = _mat_vec(self._R_WF, v[:3])
         v_WP = _mat_vec(self._R_WF, v[3:])
 
         # The sheet point under the tool, in the plate frame (clamped to the plate).
-        p_WTcp = (poses[self._tool_index] @ self._p_ToolTcp).tolist()
+        X_WT = poses[self._tool_index].GetAsMatrix34().tolist()
+        p = self._p_ToolTcp
+        p_WTcp = (X_WT[0][0] * p[0] + X_WT[0][1] * p[1] + X_WT[0][2] * p[2] + X_WT[0][3],
+                  X_WT[1][0] * p[0] + X_WT[1][1] * p[1] + X_WT[1][2] * p[2] + X_WT[1][3],
+                  X_WT[2][0] * p[0] + X_WT[2][1] * p[1] + X_WT[2][2] * p[2] + X_WT[2][3])
         s_P = _mat_t_vec(R_WP, _sub(p_WTcp, p_WP))
         half = cfg.half_size
         s_P = (min(max(s_P[0], -half), half), min(max(s_P[1], -half), half), 0.0)
@@ -319,7 +371,8 @@ class PlateSupport(LeafSystem):
             k_local = k_hang + (k_table if bottomed else 0.0)
         else:
             f, k_local = k_table * u, k_table
-        c = 2.0 * cfg.damping_ratio * math.sqrt(k_local * self._mass)
+        c = min(2.0 * cfg.damping_ratio * math.sqrt(k_local * self._mass),
+                self._c_max_translation)
         f_W = _scale(f + c * u_dot, z_S)
 
         tau_W = self._tilt_torque(dh_dxi, (z_S, x_S, y_S), R_WP, w_WP, k_local)
@@ -348,7 +401,8 @@ class PlateSupport(LeafSystem):
         theta = _sub(theta, _scale(_dot(theta, n_des), n_des))
         w_inplane = _sub(w_WP, _scale(_dot(w_WP, n_des), n_des))
         k_theta = k_local * cfg.rotational_length ** 2
-        c_theta = 2.0 * cfg.damping_ratio * math.sqrt(k_theta * self._inplane_inertia)
+        c_theta = min(2.0 * cfg.damping_ratio * math.sqrt(k_theta * self._inplane_inertia),
+                      self._c_max_rotation)
         return _sub(_scale(k_theta, theta), _scale(c_theta, w_inplane))
 
     def _fixturing(self, p_WP, v_WP, R_WP, w_WP, frame_S, scale):
@@ -359,12 +413,13 @@ class PlateSupport(LeafSystem):
         d_inplane = _sub(d, _scale(_dot(d, z_S), z_S))
         v_inplane = _sub(v_WP, _scale(_dot(v_WP, z_S), z_S))
         k_ip = cfg.inplane_stiffness * scale
-        c_ip = 2.0 * math.sqrt(k_ip * self._mass)
+        c_ip = min(2.0 * math.sqrt(k_ip * self._mass), self._c_max_translation)
         f_fix = _add(_scale(-k_ip, d_inplane), _scale(-c_ip, v_inplane))
         x_P = (R_WP[0][0], R_WP[1][0], R_WP[2][0])
         yaw = math.atan2(_dot(x_P, y_S), _dot(x_P, x_S))
         k_yaw = cfg.yaw_stiffness * scale
-        c_yaw = 2.0 * math.sqrt(k_yaw * 2.0 * self._inplane_inertia)
+        c_yaw = min(2.0 * math.sqrt(k_yaw * 2.0 * self._inplane_inertia),
+                    2.0 * self._c_max_rotation)
         return f_fix, _scale(-k_yaw * yaw - c_yaw * _dot(w_WP, z_S), z_S)
 
     def _calc_forces(self, context, output):
@@ -374,6 +429,15 @@ class PlateSupport(LeafSystem):
         applied.p_BoBq_B = np.zeros(3)
         applied.F_Bq_W = SpatialForce(np.array(torque), np.array(force))
         output.set_value([applied])
+
+    def _calc_generalized_forces(self, context, output):
+        torque, force, _ = self._evaluation(context)
+        R = self._R_WF  # re-expressed in F (R_FW = R_WF^T)
+        tau = [0.0] * self._num_velocities
+        i = self._plate_velocity_start
+        tau[i:i + 3] = _mat_t_vec(R, torque)
+        tau[i + 3:i + 6] = _mat_t_vec(R, force)
+        output.SetFromVector(tau)
 
     def _calc_state(self, context, output):
         p_WS, R_WS, rest = self._evaluation(context)[2]

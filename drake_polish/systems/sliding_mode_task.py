@@ -7,8 +7,6 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.core.constraints import constraint_sigma, modified_constraint
-from drake_polish.core.levels import level1_matrix, sliding_mode_force_task
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
@@ -82,6 +80,8 @@ class SlidingModeForceTask(LeafSystem):
         self._period = period
         self._n = num_joints
         self._kc = np.asarray(config.kc, dtype=float)
+        self._kc_column = self._kc[:, None]
+        self._minus_s = -float(config.constraint_gradient_sign)
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._Jn_port = self.DeclareVectorInputPort("Jn", 6 * num_joints)
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
@@ -93,8 +93,11 @@ class SlidingModeForceTask(LeafSystem):
         tickets_phi = {self.input_port_ticket(self._wrench_port.get_index()), self.xd_ticket()}
         self._constraints = DeclareCachedValue(self, "sigma, phi, engaged",
                                                self._compute_constraints, tickets_phi)
+        self._level1_rows = DeclareCachedValue(
+            self, "Jn[z, ωx, ωy]", self._compute_level1_rows,
+            {self.input_port_ticket(self._Jn_port.get_index())})
         self.DeclareVectorOutputPort("A", 3 * num_joints, self._calc_A,
-                                     {self.input_port_ticket(self._Jn_port.get_index())})
+                                     {self._level1_rows.ticket()})
         self.DeclareVectorOutputPort("b", 3, self._calc_b, {self.all_input_ports_ticket(),
                                                             self.xd_ticket()})
         self.DeclareVectorOutputPort("phi", 3, self._calc_phi, tickets_phi)
@@ -110,38 +113,41 @@ class SlidingModeForceTask(LeafSystem):
         return self._constraints(context)
 
     def _compute_constraints(self, context):
+        # constraint_sigma and modified_constraint (eqs. 22-25), without their argument
+        # checks: this runs every tick.
         cfg = self._config
         F = self._wrench_port.Eval(context)
         x = SlidingModeState(context.get_discrete_state(self._state_index).get_value())
-        sigma = constraint_sigma(F, cfg.fz_ref)
+        sigma = np.array([F[2] - cfg.fz_ref, F[3], F[4]])
         sigma_prev = (np.array([x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta])
                       if x.have_prev > 0 else sigma)
-        phi = modified_constraint(sigma, sigma_prev, self._kc, self._period)
+        phi = sigma + self._kc * (sigma - sigma_prev) / self._period
         # A press in the reference's direction engages, not a pull of the same size.
         engaged = (x.engaged > 0
                    or F[2] * np.sign(cfg.fz_ref) >= cfg.engage_fraction * abs(cfg.fz_ref))
         return sigma, phi, engaged
 
-    def _Jn(self, context):
-        return self._Jn_port.Eval(context).reshape(6, self._n)
+    def _compute_level1_rows(self, context):
+        """(Jn[z, ωx, ωy], A1 = Kc·Jn[z, ωx, ωy]): core.levels.level1_matrix, inline."""
+        rows = self._Jn_port.Eval(context).reshape(6, self._n)[2:5]
+        return rows, (self._kc_column * rows).ravel()
 
     @timed
     def _calc_A(self, context, output):
-        output.SetFromVector(level1_matrix(self._Jn(context), self._kc).reshape(-1))
+        output.SetFromVector(self._level1_rows(context)[1])
 
     @timed
     def _calc_b(self, context, output):
         sigma, phi, engaged = self._sigma_phi_engaged(context)
-        Jn = self._Jn(context)
         if engaged:
-            _, b1 = sliding_mode_force_task(Jn, self._kc, phi, self._gain_port.Eval(context),
-                                            self._config.constraint_gradient_sign)
+            # core.levels.sliding_mode_force_task: b1 = -s·W̄·sign(φ)·u⁺ (eq. 27).
+            b1 = self._minus_s * self._gain_port.Eval(context) * np.sign(phi)
         else:
             qdot = self._state_port.Eval(context)[self._n:]
-            twist = Jn @ qdot
+            twist = self._level1_rows(context)[0] @ qdot  # (v_z, ω_x, ω_y)
             k = self._config.approach_gain
-            b1 = self._kc * np.array([k * (self._config.approach_speed - twist[2]),
-                                      -k * twist[3], -k * twist[4]])
+            b1 = self._kc * np.array([k * (self._config.approach_speed - twist[0]),
+                                      -k * twist[1], -k * twist[2]])
         output.SetFromVector(b1)
 
     @timed

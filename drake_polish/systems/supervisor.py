@@ -10,6 +10,7 @@ along its own axis.
 
 import dataclasses
 import enum
+import math
 from typing import List
 
 import numpy as np
@@ -166,6 +167,14 @@ class Supervisor(LeafSystem):
         self._n = n
         self._q_lower, self._q_upper = np.asarray(q_lower), np.asarray(q_upper)
         self._v_limit = np.asarray(v_limit)
+        cfg = self._config
+        # The thresholds as plain floats, for the per-tick checks.
+        self._q_low_margin = (self._q_lower + cfg.joint_position_margin).tolist()
+        self._q_high_margin = (self._q_upper - cfg.joint_position_margin).tolist()
+        self._v_abort = (cfg.joint_velocity_fraction * self._v_limit).tolist()
+        self._fz_limit = min(cfg.force_limit_factor * abs(fz_ref), cfg.force_range[2])
+        self._fxy_range = [float(r) for r in cfg.force_range[:2]]
+        self._torque_range = [float(r) for r in cfg.torque_range]
         self._command = self.DeclareVectorInputPort("qdot_command", n)
         self._wrench = self.DeclareVectorInputPort("wrench", 6)
         self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
@@ -195,16 +204,18 @@ class Supervisor(LeafSystem):
         """The scalar memory at `context` (a copy, by name)."""
         return SupervisorMemory(context.get_discrete_state(self._memory).get_value().copy())
 
-    def _check(self, context, memory, wrench_prev) -> AbortReason:
-        """The first rule broken at this tick (NONE if none); updates memory's counters."""
+    def _check(self, context, memory, F, command, wrench_prev) -> AbortReason:
+        """The first rule broken at this tick (NONE if none); updates memory's counters.
+
+        F, command and wrench_prev are lists (plain comparisons: this runs every tick)."""
         cfg = self._config
-        F = self._wrench.Eval(context)
-        arm = self._state.Eval(context)
-        q, v = arm[:self._n], arm[self._n:]
+        arm = self._state.Eval(context).tolist()
+        n = self._n
+        q, v = arm[:n], arm[n:]
         engaged = self._engaged.Eval(context)[0] > 0
-        if not np.all(np.isfinite(F)):
+        if not all(math.isfinite(f) for f in F):
             return AbortReason.NONFINITE_SENSOR
-        memory.stale_count = memory.stale_count + 1 if np.array_equal(F, wrench_prev) else 0
+        memory.stale_count = memory.stale_count + 1 if F == wrench_prev else 0
         t = context.get_time()
         # Since when (NaN: not now) the contact is missing / the joints are not following.
         if engaged and abs(F[2]) < cfg.contact_force:
@@ -212,12 +223,11 @@ class Supervisor(LeafSystem):
                 memory.no_contact_since = t
         else:
             memory.no_contact_since = np.nan
-        command = self._command.Eval(context)
-        if not np.all(np.isfinite(command)):
+        if not all(math.isfinite(c) for c in command):
             return AbortReason.NONFINITE_COMMAND
         # At a tick the command input still shows what was sent over the last period (the
         # controller updates at the same tick): that is what the joints should be following.
-        if np.max(np.abs(v - command)) > cfg.tracking_error_limit:
+        if max(abs(a - c) for a, c in zip(v, command)) > cfg.tracking_error_limit:
             if np.isnan(memory.not_following_since):
                 memory.not_following_since = t
         else:
@@ -226,15 +236,15 @@ class Supervisor(LeafSystem):
             return AbortReason.STALE_SENSOR
         if engaged and self._sigma_min.Eval(context)[0] < cfg.min_singular_value:
             return AbortReason.SINGULAR
-        fz_limit = min(cfg.force_limit_factor * abs(self._fz_ref), cfg.force_range[2])
-        if abs(F[2]) > fz_limit or np.any(np.abs(F[:2]) > np.asarray(cfg.force_range[:2])):
+        if abs(F[2]) > self._fz_limit or abs(F[0]) > self._fxy_range[0] \
+                or abs(F[1]) > self._fxy_range[1]:
             return AbortReason.FORCE
-        if np.any(np.abs(F[3:]) > np.asarray(cfg.torque_range)):
+        if any(abs(f) > r for f, r in zip(F[3:], self._torque_range)):
             return AbortReason.TORQUE
-        margin = cfg.joint_position_margin
-        if np.any(q < self._q_lower + margin) or np.any(q > self._q_upper - margin):
+        if any(qi < lo or qi > hi for qi, lo, hi in zip(q, self._q_low_margin,
+                                                        self._q_high_margin)):
             return AbortReason.JOINT_POSITION
-        if np.any(np.abs(v) > cfg.joint_velocity_fraction * self._v_limit):
+        if any(abs(vi) > lim for vi, lim in zip(v, self._v_abort)):
             return AbortReason.JOINT_VELOCITY
         if t - memory.no_contact_since > cfg.contact_lost_time:
             return AbortReason.CONTACT_LOST
@@ -246,36 +256,35 @@ class Supervisor(LeafSystem):
     def _update(self, context, discrete_state):
         cfg = self._config
         memory = self.memory(context)
-        qdot_last = context.get_discrete_state(self._qdot_last).get_value().copy()
-        qdot_abort = context.get_discrete_state(self._qdot_abort).get_value()
-        wrench_prev = context.get_discrete_state(self._wrench_prev).get_value()
         t = context.get_time()
-        command = self._command.Eval(context)
+        command_array = self._command.Eval(context)
+        command = command_array.tolist()
+        command_finite = all(math.isfinite(c) for c in command)
         if cfg.enabled and not memory.aborted:
-            reason = self._check(context, memory, wrench_prev)
-            F = self._wrench.Eval(context)
-            if np.all(np.isfinite(F)):
-                discrete_state.set_value(self._wrench_prev, F)
-            if np.all(np.isfinite(command)):
-                qdot_last = command.copy()
+            F_array = self._wrench.Eval(context)
+            F = F_array.tolist()
+            wrench_prev = context.get_discrete_state(self._wrench_prev).get_value().tolist()
+            reason = self._check(context, memory, F, command, wrench_prev)
+            if all(math.isfinite(f) for f in F):
+                discrete_state.set_value(self._wrench_prev, F_array)
+            if command_finite:
+                discrete_state.set_value(self._qdot_last, command_array)
             if reason:
                 # Latch the abort: stop from the last finite command.
                 memory.aborted, memory.reason, memory.t_abort = 1.0, float(reason), t
                 memory.retracting = 1.0 if reason == AbortReason.FORCE else 0.0
-                qdot_abort = qdot_last
-        elif np.all(np.isfinite(command)):
-            qdot_last = command.copy()
-        retract = np.zeros(self._n)
+                discrete_state.set_value(self._qdot_abort, command_array if command_finite
+                                         else context.get_discrete_state(
+                                             self._qdot_last).get_value())
+        elif command_finite:
+            discrete_state.set_value(self._qdot_last, command_array)
         if memory.aborted:
             # The stop held over [t, t + Ts): zero by stop_time after the abort.
             elapsed = t - memory.t_abort
             memory.stop_factor = max(0.0, 1.0 - (elapsed + self._period) / cfg.stop_time)
-            if memory.retracting:
-                retract = self._retraction(context, memory, elapsed)
+            discrete_state.set_value(self._qdot_retract, self._retraction(
+                context, memory, elapsed) if memory.retracting else np.zeros(self._n))
         discrete_state.set_value(self._memory, np.asarray(memory))
-        discrete_state.set_value(self._qdot_last, qdot_last)
-        discrete_state.set_value(self._qdot_abort, qdot_abort)
-        discrete_state.set_value(self._qdot_retract, retract)
 
     def _retraction(self, context, memory, elapsed):
         """q̇ that backs the tool off along its -z axis over [t, t + Ts), after over-force."""

@@ -5,7 +5,8 @@ from typing import Sequence
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.core.task_priority import DEFAULT_RCOND, prioritized_solve
+from drake_polish.core.task_priority import DEFAULT_RCOND, prioritized_solve_fast
+from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
 
@@ -30,20 +31,28 @@ class TaskPrioritySolver(LeafSystem):
             A = self.DeclareVectorInputPort(f"A_{i}", rows * num_joints)
             b = self.DeclareVectorInputPort(f"b_{i}", rows)
             self._ports.append((A, b))
-        self.DeclareVectorOutputPort("qddot_command", num_joints, self._calc_qddot)
-        self.DeclareVectorOutputPort(
-            "level1_min_singular_value", 1, self._calc_sigma_min,
-            {self.input_port_ticket(self._ports[0][0].get_index())})
+        # One solve per tick serves both outputs (A_1's singular values come with it).
+        self._solution = DeclareCachedValue(self, "q̈c and σ(A_1)", self._solve,
+                                            {self.all_input_ports_ticket()})
+        self.DeclareVectorOutputPort("qddot_command", num_joints, self._calc_qddot,
+                                     {self._solution.ticket()})
+        self.DeclareVectorOutputPort("level1_min_singular_value", 1, self._calc_sigma_min,
+                                     {self._solution.ticket()})
 
     def tasks(self, context):
         return [(A.Eval(context).reshape(rows, self._n), b.Eval(context))
                 for (A, b), rows in zip(self._ports, self._rows)]
 
+    def _solve(self, context):
+        tasks = self.tasks(context)
+        x, s1 = prioritized_solve_fast([A for A, _ in tasks], [b for _, b in tasks],
+                                       self._rcond)
+        return x, float(s1[-1])
+
     @timed
     def _calc_qddot(self, context, output):
-        output.SetFromVector(prioritized_solve(self.tasks(context), self._rcond))
+        output.SetFromVector(self._solution(context)[0])
 
     @timed
     def _calc_sigma_min(self, context, output):
-        A1 = self._ports[0][0].Eval(context).reshape(self._rows[0], self._n)
-        output.SetFromVector([np.linalg.svd(A1, compute_uv=False).min()])
+        output.SetAtIndex(0, self._solution(context)[1])

@@ -25,12 +25,14 @@ class TickTimer:
 
     def __init__(self, period: float):
         self.period = period
+        self._inverse_period = 1.0 / period
         self._ticks = {}
         self.depth = 0
 
     def add(self, t: float, seconds: float):
-        k = int(round(t / self.period))
-        self._ticks[k] = self._ticks.get(k, 0.0) + seconds
+        k = int(t * self._inverse_period + 0.5)  # round(t / period) for t >= 0
+        ticks = self._ticks
+        ticks[k] = ticks.get(k, 0.0) + seconds
 
     def tick_durations_us(self) -> np.ndarray:
         return np.array([self._ticks[k] for k in sorted(self._ticks)]) * 1e6

@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.angles import wrap_angle
-from drake_polish.core.levels import POSE_AXES, axes_to_rows, pose_error, tracking_task
+from drake_polish.core.levels import POSE_AXES, axes_to_rows, pose_error
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
@@ -66,10 +66,18 @@ class TrackingTask(LeafSystem):
             {self.input_port_ticket(self._ref_port.get_index()),
              self.input_port_ticket(self._J_port.get_index()), self.xd_ticket()})
         m = len(self._rows)
+        self._rows_slice = (slice(self._rows[0], self._rows[-1] + 1)
+                            if self._rows == list(range(self._rows[0], self._rows[-1] + 1))
+                            else self._rows)
+        # Outputs depend on their inputs (and state) only, not on time: nothing is
+        # invalidated between control ticks.
         self.DeclareVectorOutputPort("A", m * num_joints, self._calc_A,
                                      {self.input_port_ticket(self._J_port.get_index())})
-        self.DeclareVectorOutputPort("b", m, self._calc_b)
-        self.DeclareVectorOutputPort("error", 6, self._calc_error)
+        self.DeclareVectorOutputPort("b", m, self._calc_b,
+                                     {self.all_input_ports_ticket(), self.xd_ticket()})
+        self.DeclareVectorOutputPort("error", 6, self._calc_error, {
+            self.input_port_ticket(self._ref_port.get_index()),
+            self.input_port_ticket(self._pose_port.get_index())})
 
     @property
     def num_rows(self):
@@ -97,15 +105,19 @@ class TrackingTask(LeafSystem):
     @timed
     def _calc_A(self, context, output):
         J = self._J_port.Eval(context).reshape(6, self._n)
-        output.SetFromVector(J[self._rows, :].reshape(-1))
+        output.SetFromVector(J[self._rows_slice].ravel())
 
     @timed
     def _calc_b(self, context, output):
+        # core.levels.tracking_task, inline (it runs every tick): b2 = p̈ref + K_T,v·ė +
+        # K_T,p·e - J̇·q̇ with e = p_ref - p (angles wrapped) and ė = ṗref - J·q̇.
         p_ref, pdot_ref, pddot_ref, J, Jdot = self._derivatives(context)
         qdot = self._state_port.Eval(context)[self._n:]
-        _, b2 = tracking_task(J, Jdot, qdot, self._pose_port.Eval(context), p_ref, pdot_ref,
-                              pddot_ref, self._config.k_tv, self._config.k_tp, self._rows)
-        output.SetFromVector(b2)
+        e = p_ref - self._pose_port.Eval(context)
+        e[3:] = (e[3:] + np.pi) % (2.0 * np.pi) - np.pi
+        edot = pdot_ref - J @ qdot
+        b2 = pddot_ref + self._config.k_tv * edot + self._config.k_tp * e - Jdot @ qdot
+        output.SetFromVector(b2[self._rows_slice])
 
     @timed
     def _calc_error(self, context, output):
