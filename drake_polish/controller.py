@@ -76,7 +76,7 @@ class PolishingControllerConfig:
     supervisor: SupervisorConfig = dataclasses.field(default_factory=SupervisorConfig)
     faults: FaultsConfig = dataclasses.field(default_factory=FaultsConfig)
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
-    sensor_period: float = 0.004
+    sensor_period: float = 0.0025
 
     @staticmethod
     def from_scenario(scenario: PolishingScenario) -> "PolishingControllerConfig":

@@ -73,9 +73,10 @@ BASE_FRAME = "base"
 PLATE_THICKNESS = 0.003
 PLATE_CONTACT_DEPTH = 0.02  # the plate's compliant collision box (models/scene/plate.sdf)
 # The plant step (s), chosen by the convergence study in the README (Performance): the
-# comparison's metrics at 4 ms lie within the tolerances of a 1 ms reference; at 5 ms the
-# arm's tracking of the circle drifts by 2.4 mm.
-DEFAULT_PLANT_STEP = 0.004
+# comparison's metrics at 2.5 ms (8 steps per control period) lie within the tolerances of
+# a 1 ms reference; at 4 ms FSG's force error with the corner lifted does not (0.47-0.63 N
+# RMS against 0.30 N), and at 5 ms the arm's tracking of the circle drifts by 2.4 mm.
+DEFAULT_PLANT_STEP = 0.0025
 
 
 # The servo's bandwidth per joint (Hz): what the servo of the earlier 2 ms model measured

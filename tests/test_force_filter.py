@@ -17,12 +17,12 @@ def step(system, context):
 
 
 def test_default_coefficient_is_exp_minus_2pi_f_h():
-    """The default filter (73 Hz, 4 ms, the default plant step) has a = exp(-2π·73·0.004) =
-    0.15966 on every channel; at 2 ms it would be 0.39958."""
+    """The default filter (73 Hz, 2.5 ms, the default plant step) has a = exp(-2π·73·0.0025)
+    = 0.31769 on every channel; at 2 ms it would be 0.39958."""
     system = ForceSensorFilter()
-    a_hand = 0.15966297210942698  # exp(-1.834690...) evaluated once by hand
+    a_hand = 0.31768933154193774  # exp(-1.146681...) evaluated once by hand
     assert system.coefficient == pytest.approx(a_hand, rel=1e-14)
-    assert low_pass_coefficient(73.0, 0.004) == pytest.approx(a_hand, rel=1e-14)
+    assert low_pass_coefficient(73.0, 0.0025) == pytest.approx(a_hand, rel=1e-14)
     assert low_pass_coefficient(73.0, 0.002) == pytest.approx(0.3995784930516494, rel=1e-14)
     np.testing.assert_allclose(system.A(), a_hand * np.eye(6), rtol=1e-14, atol=0)
     np.testing.assert_allclose(system.B(), (1 - a_hand) * np.eye(6), rtol=1e-14, atol=0)

@@ -133,12 +133,13 @@ def test_gravity_compensation_holds_the_arm():
     np.testing.assert_allclose(q, config.q_initial, atol=1e-3)
 
 
-@pytest.mark.parametrize("time_step", [0.001, 0.002, 0.004])
+@pytest.mark.parametrize("time_step", [0.001, 0.0025, 0.004])
 @pytest.mark.parametrize("joint", [0, 3, 6])
 def test_joint_servo_bandwidth_holds_at_every_plant_step(joint, time_step):
     """A step in commanded joint velocity is followed with the time constant of the servo's
     bandwidth (30 Hz on the shoulder and elbow, 23 Hz on the last wrist joint) within 1.5 Hz,
-    at a 1, 2 or 4 ms plant step (the default is 4 ms): the servo means f_RC at any step."""
+    at a 1, 2.5 or 4 ms plant step (the default is 2.5 ms): the servo means f_RC at any
+    step."""
     config = StationConfig()
     config.plant.time_step = time_step
     station = MakePolishingStation(config)

@@ -38,7 +38,7 @@ class ForceSensorFilter(LinearSystem):
     """
 
     def __init__(self, config: ForceSensorFilterConfig = ForceSensorFilterConfig(),
-                 time_step: float = 0.004, size: int = 6):
+                 time_step: float = 0.0025, size: int = 6):
         a = low_pass_coefficient(config.cutoff_hz, time_step)
         I = np.eye(size)
         super().__init__(A=a * I, B=(1.0 - a) * I, C=I, D=np.zeros((size, size)),

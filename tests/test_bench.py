@@ -1,0 +1,87 @@
+"""`drake-polish bench` on short runs: every field is reported, and the defaults converge.
+
+The speed figures themselves are measured and reported (README, Performance), never
+asserted: the machines are shared and noisy.
+"""
+
+import json
+
+import pytest
+
+from drake_polish.bench import (README_BEGIN, README_END, TOLERANCES, bench, convergence,
+                                report, write_into_readme)
+from drake_polish.cli import main
+
+FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
+          "wall_per_step_us", "split_us", "profiled_window_s", "metrics"}
+SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
+
+
+@pytest.fixture(scope="module")
+def short_bench():
+    """The ASG comparison's first 6 s at the defaults (2.5 ms) and at the 1 ms reference."""
+    return bench("comparison_asg", duration=6.0, profile_window=1.0)
+
+
+def test_bench_reports_every_field_for_both_configurations(short_bench):
+    """Both runs carry every field; the split has the plant, the per-step systems and the
+    controller, adds up to the clean wall time per step; the reference runs at 1 ms."""
+    defaults, reference = short_bench
+    for run in (defaults, reference):
+        assert set(run) == FIELDS
+        assert set(run["split_us"]) == SPLIT
+        assert sum(run["split_us"].values()) == pytest.approx(run["wall_per_step_us"],
+                                                              rel=1e-9)
+        assert all(value >= 0 for value in run["split_us"].values())
+        assert run["real_time_factor"] > 0 and run["controller_tick_us_median"] > 0
+        assert run["metrics"]["status"] == "completed"
+    assert defaults["plant_step"] == 0.0025 and reference["plant_step"] == 0.001
+    text = report("comparison_asg", short_bench)
+    for label in ("real-time factor", "controller tick median", "wall time per plant step",
+                  "plant", "ft_sensor", "plate_support", "controller", "force RMS error",
+                  "tilt RMS", "XY RMS error", "contact losses", "Convergence tolerances"):
+        assert label in text, label
+
+
+def test_defaults_converge_to_the_reference_on_a_short_window(short_bench):
+    """Over the first 6 s (approach, engagement, the circle under way) the 2.5 ms defaults
+    agree with the 1 ms reference within the tolerances (seeded: the same numbers every run)."""
+    defaults, reference = short_bench
+    assert convergence(defaults, reference) == []
+    for key, tolerance in TOLERANCES.items():
+        assert abs(defaults["metrics"][key] - reference["metrics"][key]) <= tolerance
+
+
+def test_convergence_names_a_broken_tolerance(short_bench):
+    """A difference beyond a tolerance is reported with the metric and the tolerance."""
+    defaults, reference = short_bench
+    worse = json.loads(json.dumps(defaults))
+    worse["metrics"]["xy_rms_mm"] = reference["metrics"]["xy_rms_mm"] + 0.5
+    broken = convergence(worse, reference)
+    assert any("xy_rms_mm differs by 0.500 (tolerance 0.1)" in line for line in broken)
+
+
+def test_bench_section_of_a_readme_is_replaced(tmp_path):
+    """--readme replaces the text between the markers and nothing else; a README without
+    them is refused with one line."""
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# Title\nbefore\n{README_BEGIN}\nold\n{README_END}\nafter\n")
+    write_into_readme(readme, "new table\n")
+    assert readme.read_text() == f"# Title\nbefore\n{README_BEGIN}\nnew table\n{README_END}\nafter\n"
+    plain = tmp_path / "PLAIN.md"
+    plain.write_text("no markers\n")
+    from drake_polish.errors import UsageError
+    with pytest.raises(UsageError, match="section to replace"):
+        write_into_readme(plain, "x")
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["bench", "--duration", "-1"], "--duration"),
+    (["bench", "--window", "0"], "--window"),
+    (["bench", "no_such_scenario"], "no such scenario file"),
+])
+def test_bench_bad_input_is_one_line_and_status_2(argv, expected, capsys):
+    """Bad arguments to bench: one line naming the problem, exit 2."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0]
