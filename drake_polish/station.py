@@ -23,7 +23,8 @@ order of the real Sawyer's series-elastic chain, 1e3-1e4 N/m); `tool_stiffness_r
 computes it.
 
 Contact: hydroelastic, the plate a compliant box and the tool a rigid box; discrete step
-2 ms with the "lagged" approximation (SAP-based). Measured on the station alone in a static
+DEFAULT_PLANT_STEP (2.5 ms) with the "lagged" approximation (SAP-based). Measured (at the
+earlier 2 ms step) on the station alone in a static
 14 N press (53 contact polygons): lagged, similar and sap cost the same within the
 machine's noise (475-500 µs per step) and read the same normal force (14.08 N), but sap
 leaves a 1.2 N tangential force where lagged and similar leave 0.52 N (its regularized
@@ -34,11 +35,13 @@ into runs).
 
 Imperfections the controller must tolerate, with their magnitudes:
     * joint friction: viscous damping 5.0 N·m·s/rad on every joint (the published value);
-    * servo lag: the commanded velocity passes a first-order lag at `servo_lag_hz` (70 Hz)
-      and is integrated to the position target of a PD at `pd_frequency_hz` (70 Hz): a
-      velocity step is followed with the time constant of a 30 Hz lag on the shoulder and
-      elbow joints and of a 23 Hz lag on the last wrist joint (f_RC ≈ 30 Hz, Section 8.1);
-    * sensor noise: seeded Gaussian, 0.03 N and 3e-4 N·m per axis at the plant rate;
+    * servo lag: the commanded velocity passes a first-order lag and is integrated to the
+      position target of a PD at `pd_frequency_hz` (70 Hz); the lag is found for the plant
+      step so that a velocity step is followed with the time constant of the joint's
+      `bandwidth_hz`: 30 Hz on the shoulder and elbow joints, 23 Hz on the last wrist joint
+      (f_RC ≈ 30 Hz, Section 8.1), at any step;
+    * sensor noise: seeded Gaussian, 0.03 N and 3e-4 N·m per axis per 2 ms sample, at the
+      same spectral density at the plant step;
     * communication delay: none inside the station; the diagram can add k samples.
 """
 
