@@ -41,8 +41,8 @@ def resolve_scenario(name: str) -> Path:
 
 
 def cmd_run(args) -> int:
-    from drake_polish.runner import RunOptions, run_scenario
-    from drake_polish.scenario import load_scenario
+    from drake_polish.experiments.run import RunOptions, run_scenario
+    from drake_polish.experiments.scenarios import load_scenario
     names = args.scenarios or list(COMPARISON)
     paths = [resolve_scenario(n) for n in names]
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
@@ -74,7 +74,7 @@ def cmd_run(args) -> int:
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")
     if not args.scenarios:
-        from drake_polish.report import write_comparison
+        from drake_polish.experiments.report import write_comparison
         table = write_comparison({n: m for n, (m, _) in results.items()}, out / "comparison.md")
         print(table)
     return 0
@@ -86,7 +86,7 @@ def _run_in_parallel(paths, loaded, targets, options, jobs):
     import dataclasses
     import multiprocessing
     import time
-    from drake_polish.runner import run_scenario_data
+    from drake_polish.experiments.run import run_scenario_data
     from drake_polish.scenario import read_scenario_data
     quiet = dataclasses.replace(options, progress_stream=None)
     start = time.perf_counter()
@@ -129,7 +129,7 @@ def cmd_fk(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from drake_polish.bench import main_bench
+    from drake_polish.experiments.bench import main_bench
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
         raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
                          value=args.duration)

@@ -7,8 +7,8 @@ values); a file sets only what differs.
 One path, run once: the file is read into plain data (`read_scenario_data`), Drake's
 `yaml_load_typed` is the schema (`typed_from_data`; when it refuses, the offending key is
 found by asking it again about the parts), then the schema's cross-field rules run
-(`check_polishing_scenario`, `DcMotorScenario.validate`). `load_scenario` does all three
-and returns a `LoadedScenario` that the runner uses as it is.
+(`check_polishing_scenario`). drake_polish.experiments.scenarios.load_scenario does this
+for every kind and returns a LoadedScenario that the runner uses as it is.
 """
 
 import collections.abc
@@ -16,7 +16,7 @@ import dataclasses
 import math
 import typing
 from pathlib import Path
-from typing import Any, List, Optional
+from typing import List, Optional
 
 import yaml
 from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
@@ -34,10 +34,10 @@ from drake_polish.systems.supervisor import SupervisorConfig
 from drake_polish.systems.sliding_mode_task import SlidingModeForceTaskConfig
 from drake_polish.systems.tracking_task import TrackingTaskConfig
 
-__all__ = ["ControllerConfig", "PhaseConfig", "PolishingScenario", "LoadedScenario",
-           "ScenarioError", "SCENARIO_KINDS", "load_scenario", "load_polishing_scenario",
+__all__ = ["ControllerConfig", "PhaseConfig", "PolishingScenario", "ScenarioError",
+           "SCENARIO_KINDS", "load_polishing_scenario", "polishing_scenario_from_data",
            "check_polishing_scenario", "validate_polishing_scenario", "read_scenario_data",
-           "typed_from_data", "scenario_kind"]
+           "typed_from_data", "scenario_kind", "data_kind"]
 
 
 @dataclasses.dataclass
@@ -119,22 +119,6 @@ SCENARIO_KINDS = ("polishing", "dc_motor")
 DESIGN_F_RC_HZ = 30.0
 CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "point")
-
-
-@dataclasses.dataclass
-class LoadedScenario:
-    """A scenario that passed the schema and its rules, ready to run.
-
-    Attributes:
-        kind: "polishing" or "dc_motor".
-        scenario: the PolishingScenario or DcMotorScenario.
-        source: where it came from (a file name, or "" for one built in code).
-        warnings: what runs but breaks a guideline (Section 6 rules allowed by the file).
-    """
-    kind: str
-    scenario: Any
-    source: str = ""
-    warnings: List[str] = dataclasses.field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------------
@@ -285,35 +269,22 @@ def _locate_problem(value, t, path):
 
 
 # ---------------------------------------------------------------------------------------
-# Loading: one entry for every kind.
+# Loading a polishing scenario (every kind: drake_polish.experiments.scenarios).
 
-def load_scenario(path: Path) -> LoadedScenario:
-    """Reads, types and checks a scenario file of any kind (ScenarioError if it cannot run)."""
-    return scenario_from_data(read_scenario_data(path), str(path))
-
-
-def scenario_from_data(data: dict, source: str = "") -> LoadedScenario:
-    """Types and checks scenario data of any kind (a file's, or a sweep's resolved run)."""
-    kind = data_kind(data, source)
-    if kind == "dc_motor":
-        from drake_polish.dc_motor_study import DcMotorScenario
-        scenario = typed_from_data(data, DcMotorScenario, source)
-        try:
-            scenario.validate()
-        except ValueError as error:
-            raise ScenarioError(str(error), file=source) from error
-        return LoadedScenario(kind, scenario, source, [])
+def polishing_scenario_from_data(data: dict, source: str = ""):
+    """(scenario, warnings) of polishing scenario data: the schema, then the rules."""
     scenario = typed_from_data(data, PolishingScenario, source)
-    return LoadedScenario(kind, scenario, source, check_polishing_scenario(scenario, source))
+    return scenario, check_polishing_scenario(scenario, source)
 
 
 def load_polishing_scenario(path: Path) -> PolishingScenario:
     """Loads and checks a polishing scenario file (ScenarioError if it cannot run)."""
-    loaded = load_scenario(path)
-    if loaded.kind != "polishing":
-        raise ScenarioError(f"{loaded.kind!r} is not a polishing scenario", file=path,
-                            key="kind", value=loaded.kind)
-    return loaded.scenario
+    data = read_scenario_data(path)
+    kind = data_kind(data, str(path))
+    if kind != "polishing":
+        raise ScenarioError(f"{kind!r} is not a polishing scenario", file=path, key="kind",
+                            value=kind)
+    return polishing_scenario_from_data(data, str(path))[0]
 
 
 # ---------------------------------------------------------------------------------------

@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from drake_polish.bench import (README_BEGIN, README_END, TOLERANCES, bench, convergence,
+from drake_polish.experiments.bench import (README_BEGIN, README_END, TOLERANCES, bench, convergence,
                                 report, write_into_readme)
 from drake_polish.cli import main
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from drake_polish.dc_motor_study import (
+from drake_polish.experiments.dc_motor_study import (
     DcMotorScenario,
     MotorGainLawConfig,
     load_dc_motor_scenario,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from drake_polish.cli import packaged_scenarios_dir
-from drake_polish.recording import animation_tracks, recording_commands
-from drake_polish.runner import run_polishing_scenario
+from drake_polish.experiments.recording import animation_tracks, recording_commands
+from drake_polish.experiments.run import run_polishing_scenario
 from drake_polish.scenario import load_polishing_scenario
 
 METRIC_KEYS = ["force_rms_error_N", "force_max_abs_error_N", "contact_fraction",

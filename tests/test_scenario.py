@@ -16,7 +16,7 @@ SHIPPED = sorted(packaged_scenarios_dir().glob("*.yaml"))
 def test_every_shipped_scenario_loads_and_validates(path):
     """Each file in diagrams/ loads with its schema and passes validation."""
     if scenario_kind(path) == "dc_motor":
-        from drake_polish.dc_motor_study import load_dc_motor_scenario
+        from drake_polish.experiments.dc_motor_study import load_dc_motor_scenario
         load_dc_motor_scenario(path)
     else:
         scenario = load_polishing_scenario(path)

@@ -141,7 +141,7 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
     from pydrake.common import RandomGenerator
     from pydrake.systems.analysis import Simulator
     from drake_polish.diagram import MakePolishingDiagram
-    from drake_polish.runner import polishing_metrics, simulate_polishing
+    from drake_polish.experiments.run import polishing_metrics, simulate_polishing
     from drake_polish.scenario import load_polishing_scenario
     from drake_polish.systems.timing import TickTimer
     scenario = load_polishing_scenario(path)

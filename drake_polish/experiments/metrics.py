@@ -1,0 +1,118 @@
+"""Metrics of a polishing run, from its logs (pure numpy)."""
+
+import math
+from typing import Dict, Optional
+
+import numpy as np
+
+from drake_polish.systems.ground_truth import GroundTruthView
+
+CONTACT_THRESHOLD_N = 1.0
+
+
+def _quat_to_matrix(w, x, y, z):
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def contact_losses(in_contact: np.ndarray, min_samples: int = 2) -> int:
+    """Number of runs of False in `in_contact` lasting at least `min_samples` samples."""
+    losses, run = 0, 0
+    for c in in_contact:
+        run = 0 if c else run + 1
+        if run == min_samples:
+            losses += 1
+    return losses
+
+
+def sliding_mask(phi: np.ndarray, window: int = 2) -> np.ndarray:
+    """True at samples where φ changed sign within the last `window` sample transitions."""
+    s = np.sign(phi)
+    changed = np.zeros(s.size, dtype=bool)
+    changed[1:] = s[1:] * s[:-1] < 0
+    mask = np.zeros(s.size, dtype=bool)
+    for lag in range(window):
+        mask[lag:] |= changed[:s.size - lag]
+    return mask
+
+
+def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.ndarray:
+    """|TCP - reference| in the plate plane (m), per sample.
+
+    The reference is a 2D point (x_ref, y_ref) of the base frame: its point on the plate is
+    where the vertical through it meets the plate's surface plane.
+    """
+    truth = GroundTruthView(log["truth"])
+    p_ref = log["pose_ref"]
+    R_WB, p_WB = X_W_base[:3, :3], X_W_base[:3, 3]
+    quaternions = np.array([truth.plate_qw, truth.plate_qx, truth.plate_qy, truth.plate_qz])
+    plate_positions = np.array([truth.plate_x, truth.plate_y, truth.plate_z])
+    tcp_xy = np.array([truth.tcp_in_plate_x, truth.tcp_in_plate_y])
+    errors = np.empty(p_ref.shape[1])
+    for k in range(errors.size):
+        R_WP = _quat_to_matrix(*quaternions[:, k])
+        p_WP = plate_positions[:, k]
+        # Vertical line of the base frame through (x_ref, y_ref): p = a + t·d, in world.
+        a = R_WB @ np.array([p_ref[0, k], p_ref[1, k], 0.0]) + p_WB
+        d = R_WB[:, 2]
+        n = R_WP[:, 2]
+        denom = float(n @ d)
+        t = float(n @ (p_WP - a)) / denom if abs(denom) > 1e-9 else 0.0
+        ref_P = R_WP.T @ (a + t * d - p_WP)
+        tcp_P = tcp_xy[:, k]
+        errors[k] = math.hypot(tcp_P[0] - ref_P[0], tcp_P[1] - ref_P[1])
+    return errors
+
+
+def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
+    """The metric set over the samples in `mask`."""
+    if not np.any(mask):
+        return {"samples": 0}
+    Fz = log["wrench"][2, mask]
+    err = Fz - fz_ref
+    in_contact = np.abs(Fz) >= CONTACT_THRESHOLD_N
+    phi_z = log["phi"][0]
+    truth = GroundTruthView(log["truth"])
+    tilt = truth.tilt_deg[mask]
+    gain_z = log["switching_gain"][0, mask]
+    depth = -truth.tcp_in_plate_z[mask]
+    return {
+        "samples": int(mask.sum()),
+        "tcp_penetration_max_mm": float(np.max(depth) * 1e3),
+        "force_rms_error_N": float(np.sqrt(np.mean(err ** 2))),
+        "force_max_abs_error_N": float(np.max(np.abs(err))),
+        "contact_fraction": float(np.mean(in_contact)),
+        "contact_losses": contact_losses(in_contact),
+        "sliding_fraction": float(np.mean(sliding_mask(phi_z)[mask])),
+        "tilt_rms_deg": float(np.sqrt(np.mean(tilt ** 2))),
+        "tilt_max_deg": float(np.max(tilt)),
+        "xy_rms_mm": float(np.sqrt(np.mean(xy_err[mask] ** 2)) * 1e3),
+        "gain": {"min": float(gain_z.min()), "max": float(gain_z.max()),
+                 "final": float(gain_z[-1])},
+    }
+
+
+def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None):
+    """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
+
+    The contact phase starts at engagement (the first sample with Level 1 engaged) and ends
+    with the run, or at the supervisor's abort (the safe stop after it is not polishing).
+    """
+    engaged = log["engaged"][0] > 0
+    t_engaged = float(times[np.argmax(engaged)]) if engaged.any() else None
+    xy_err = xy_errors_in_plate(log, X_W_base)
+    contact = engaged.copy()
+    if t_abort is not None:
+        contact &= times <= t_abort
+    result = {"t_engaged": t_engaged, "contact_phase": window_metrics(log, contact, fz_ref,
+                                                                       xy_err)}
+    result["phases"] = []
+    for phase in phases:
+        mask = contact & (times >= phase.t0) & (times <= phase.t1)
+        entry = {"name": phase.name, "t0": phase.t0,
+                 "t1": phase.t1 if math.isfinite(phase.t1) else float(times[-1])}
+        entry.update(window_metrics(log, mask, fz_ref, xy_err))
+        result["phases"].append(entry)
+    return result

@@ -1,0 +1,388 @@
+"""Runs a scenario and writes its results folder: build, simulate, collect, write.
+
+    DIR/metrics.json    metrics over the contact phase and per phase, status, timing
+    DIR/log.npz         every logged signal at the control period (see diagram.py)
+    DIR/plots/*.png     constraints (Figs. 6, 8, 10), force, pose (Fig. 11), path (Fig. 12)
+    DIR/recording.html  the run as a self-contained Meshcat recording (opens offline)
+    DIR/diagram.dot     the diagram's graph (with --graphviz)
+
+Results are written into a temporary folder next to DIR and renamed at the end. A run's
+status is "completed", "aborted" (the supervisor stopped the robot), "interrupted" (Ctrl-C)
+or "failed" (the simulation raised); every one writes everything up to its end, and the
+last two then raise again (KeyboardInterrupt, or the error). A scenario that cannot even
+be built leaves no folder. Every scenario kind goes through `run_scenario`.
+"""
+
+import contextlib
+import dataclasses
+import json
+import math
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from drake_polish.diagram import MakePolishingDiagram, PolishingDiagram
+from drake_polish.errors import OutputExistsError, ScenarioError
+from drake_polish.experiments.metrics import compute_metrics
+from drake_polish.experiments.plots import write_plots
+from drake_polish.experiments.scenarios import LoadedScenario
+from drake_polish.scenario import PolishingScenario, check_polishing_scenario
+from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
+from drake_polish.systems.timing import TickTimer
+
+__all__ = ["RunOptions", "SimulationResult", "run_scenario", "run_scenario_data",
+           "run_polishing_scenario", "polishing_metrics", "build_polishing", "prepare_output",
+           "finish_output",
+           "simulate_polishing", "results_folder", "OutputExistsError"]
+
+
+@dataclasses.dataclass
+class RunOptions:
+    """How to run a scenario (what the `run` command's flags set).
+
+    Attributes:
+        duration: simulated seconds (None: the scenario's).
+        recording: write recording.html (a Meshcat recording).
+        graphviz: write diagram.dot.
+        force: replace an existing results folder.
+        progress_stream: where the progress bar goes (None: nowhere).
+    """
+    duration: Optional[float] = None
+    recording: bool = True
+    graphviz: bool = False
+    force: bool = False
+    progress_stream: object = sys.stderr
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """What one simulated polishing run produced.
+
+    Attributes:
+        times: the log's sample times (s).
+        log: every logged signal (rows x samples), by log name.
+        status: "completed", "aborted", "interrupted" or "failed".
+        reason: why it did not complete ("" if it did).
+        t_abort: when it stopped polishing (s; None if it completed).
+        t_end: the last simulated time (s).
+        wall_time_s, real_time_factor: the simulation's wall time and t_end / wall time.
+        controller_tick_us_median: median wall time of one control update of all control
+            systems together (µs).
+        X_W_base: the arm base's pose in the world (4x4).
+        diagram: the simulated Diagram (for its graph).
+        error: the exception that ended a "failed" or "interrupted" run.
+    """
+    times: np.ndarray
+    log: Dict[str, np.ndarray]
+    status: str
+    reason: str
+    t_abort: Optional[float]
+    t_end: float
+    wall_time_s: float
+    real_time_factor: Optional[float]
+    controller_tick_us_median: float
+    X_W_base: np.ndarray
+    diagram: object = None
+    error: Optional[BaseException] = None
+
+
+# ---------------------------------------------------------------------------------------
+# The results folder.
+
+def prepare_output(out_dir: Path, force: bool) -> Path:
+    """A fresh temporary folder beside out_dir (out_dir itself must not exist unless force)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not force:
+        raise OutputExistsError("the output folder exists; choose another with --out or "
+                                "pass --force to replace it", file=out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
+
+
+def finish_output(tmp_dir: Path, out_dir: Path):
+    """Moves the finished temporary folder to out_dir (replacing it if it exists)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    tmp_dir.rename(out_dir)
+
+
+@contextlib.contextmanager
+def results_folder(out_dir: Path, force: bool):
+    """A temporary folder beside out_dir, renamed to out_dir when the block ends.
+
+    If the block fails, what it wrote is kept under out_dir (no result is lost); if it
+    wrote nothing, the temporary folder is removed and out_dir is left as it was.
+    """
+    tmp_dir = prepare_output(out_dir, force)
+    try:
+        yield tmp_dir
+    except BaseException:
+        if any(tmp_dir.iterdir()):
+            finish_output(tmp_dir, out_dir)
+        else:
+            shutil.rmtree(tmp_dir)
+        raise
+    finish_output(tmp_dir, out_dir)
+
+
+class _Progress:
+    def __init__(self, duration, stream):
+        self.duration, self.stream = duration, stream
+        self.wall0 = time.perf_counter()
+
+    def update(self, t, final=False):
+        if self.stream is None:
+            return
+        wall = time.perf_counter() - self.wall0
+        rtf = t / wall if wall > 0 else float("nan")
+        width = 30
+        filled = int(width * min(1.0, t / self.duration)) if self.duration > 0 else width
+        self.stream.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] "
+                          f"{t:7.2f} / {self.duration:.2f} s  real-time factor {rtf:5.2f}")
+        if final:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, (np.floating, np.integer)):
+        return _json_safe(value.item())
+    return value
+
+
+# ---------------------------------------------------------------------------------------
+# Build, simulate, collect.
+
+def build_polishing(scenario: PolishingScenario, meshcat=None) -> PolishingDiagram:
+    """The scenario's diagram; a value its checks could not foresee is a ScenarioError."""
+    try:
+        return MakePolishingDiagram(scenario, meshcat)
+    except (ValueError, RuntimeError) as e:
+        raise ScenarioError(f"cannot build the diagram: {str(e).splitlines()[0]}",
+                            file=scenario.name) from e
+
+
+@dataclasses.dataclass
+class _Outcome:
+    status: str = "completed"
+    reason: str = ""
+    t_abort: Optional[float] = None
+    error: Optional[BaseException] = None
+
+
+def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
+    """Runs the simulator to `duration`, or on through the safe stop after an abort."""
+    context = simulator.get_mutable_context()
+    supervisor = built.supervisor
+    supervisor_context = supervisor.GetMyContextFromRoot(context)
+    status_port = supervisor.GetOutputPort("status")
+    outcome = _Outcome()
+    try:
+        simulator.Initialize()
+        t_stop = duration
+        while context.get_time() < t_stop - 1e-9:
+            simulator.AdvanceTo(min(t_stop, context.get_time() + chunk))
+            progress.update(context.get_time())
+            status = SupervisorStatus(status_port.Eval(supervisor_context))
+            if outcome.t_abort is None and status.aborted:
+                # Run on until the safe stop has ended, so that it is in the logs.
+                outcome.t_abort = float(status.t_abort)
+                t_stop = min(duration, outcome.t_abort + scenario.supervisor.stop_duration + 0.2)
+                outcome.status = "aborted"
+                outcome.reason = f"supervisor: {AbortReason(int(status.reason)).message}"
+    except KeyboardInterrupt as e:  # Ctrl-C: stop, but keep what was simulated.
+        outcome.status, outcome.error = "interrupted", e
+        outcome.reason = f"interrupted by the user at t = {context.get_time():.3f} s"
+    except Exception as e:  # noqa: BLE001 -- kept in the results, then raised again
+        outcome.status, outcome.error = "failed", e
+        outcome.reason = (f"simulation error at t = {context.get_time():.3f} s: "
+                          f"{str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}")
+    if outcome.error is not None and outcome.t_abort is None:
+        outcome.t_abort = context.get_time()
+    return outcome
+
+
+def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = None,
+                       meshcat=None, progress_stream=sys.stderr,
+                       chunk: float = 0.5) -> SimulationResult:
+    """Builds and simulates `scenario`; returns what it produced. Raises only for a scenario
+    that cannot be built (a failed or interrupted simulation is a result, with its error)."""
+    duration = scenario.duration if duration is None else duration
+    built = build_polishing(scenario, meshcat)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
+    progress = _Progress(duration, progress_stream)
+    if meshcat is not None:
+        meshcat.StartRecording(frames_per_second=scenario.recording_fps,
+                               set_visualizations_while_recording=False)
+    timer = TickTimer(scenario.controller.period)
+    wall0 = time.perf_counter()
+    with timer.installed():
+        outcome = _advance(simulator, built, scenario, duration, progress, chunk)
+    wall = time.perf_counter() - wall0
+    progress.update(context.get_time(), final=True)
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+    return _collect(built, context, scenario, outcome, wall, timer)
+
+
+def _collect(built, context, scenario, outcome: _Outcome, wall, timer) -> SimulationResult:
+    times, log = np.zeros(0), {}
+    for name, logger in built.loggers.items():
+        data = logger.FindLog(context)
+        log[name] = data.data().copy()
+        times = data.sample_times().copy()
+    # A run that raised during a publish may have logged some signals of its last sample
+    # and not others: keep the samples every signal has.
+    n = min([times.size] + [values.shape[1] for values in log.values()])
+    times = times[:n]
+    log = {name: values[:, :n] for name, values in log.items()}
+    reason = outcome.reason
+    if outcome.status == "aborted":
+        reason += _abort_detail(log, times, outcome.t_abort, scenario)
+    t_end = float(context.get_time())
+    return SimulationResult(
+        times=times, log=log, status=outcome.status, reason=reason, t_abort=outcome.t_abort,
+        t_end=t_end, wall_time_s=wall, real_time_factor=t_end / wall if wall > 0 else None,
+        controller_tick_us_median=timer.median_us(), X_W_base=built.X_W_base.GetAsMatrix4(),
+        diagram=built.diagram, error=outcome.error)
+
+
+def _abort_detail(log, times, t_abort, scenario) -> str:
+    """The logged values behind a supervisor abort, for the reason line."""
+    if times.size == 0:
+        return ""
+    k = int(np.clip(np.searchsorted(times, t_abort - 1e-9), 0, times.size - 1))
+    F = log["wrench_seen"][:, k]
+    status = SupervisorStatus(log["supervisor_status"][:, min(k + 1, times.size - 1)])
+    reason = AbortReason(int(status.reason))
+    cfg = scenario.supervisor
+    n = log["arm_state"].shape[0] // 2
+    q, qdot = log["arm_state"][:n, k], log["arm_state"][n:, k]
+    details = {
+        AbortReason.SINGULAR: lambda: (f" (smallest singular value "
+                                       f"{log['level1_min_singular_value'][0, k]:.4g} < "
+                                       f"{cfg.min_singular_value:g})"),
+        AbortReason.FORCE: lambda: (f" (F = [{F[0]:.2f}, {F[1]:.2f}, {F[2]:.2f}] N at "
+                                    f"t = {times[k]:.2f} s)"),
+        AbortReason.TORQUE: lambda: (f" (torques [{F[3]:.3f}, {F[4]:.3f}, {F[5]:.3f}] N·m at "
+                                     f"t = {times[k]:.2f} s)"),
+        AbortReason.JOINT_POSITION: lambda: (f" (q = {np.round(q, 3).tolist()}, "
+                                             f"q̇ = {np.round(qdot, 3).tolist()})"),
+        AbortReason.CONTACT_LOST: lambda: (f" (|Fz| < {cfg.contact_force:g} N for more than "
+                                           f"{cfg.contact_lost_time:g} s)"),
+        AbortReason.STALE_SENSOR: lambda: (f" (the reading did not change for "
+                                           f"{cfg.stale_periods} periods)"),
+        AbortReason.NOT_FOLLOWING: lambda: (
+            f" (|q̇ - q̇c| up to {np.abs(qdot - log['qdot_sent'][:, k]).max():.2f} rad/s for "
+            f"more than {cfg.tracking_error_time:g} s)"),
+    }
+    details[AbortReason.JOINT_VELOCITY] = details[AbortReason.JOINT_POSITION]
+    return details[reason]() if reason in details else ""
+
+
+# ---------------------------------------------------------------------------------------
+# Write: one pipeline for every scenario kind.
+
+def run_scenario(loaded: LoadedScenario, out_dir: Path,
+                 options: RunOptions = RunOptions()) -> dict:
+    """Runs a checked scenario of any kind and writes its results folder.
+
+    Returns the metrics dictionary written to metrics.json.
+    """
+    for warning in loaded.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    with results_folder(Path(out_dir), options.force) as tmp_dir:
+        if loaded.kind == "dc_motor":
+            from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
+            return run_dc_motor_scenario(loaded.scenario, tmp_dir)
+        return _run_polishing(loaded, tmp_dir, options)
+
+
+def run_scenario_data(data: dict, source: str, out_dir: Path,
+                      options: RunOptions = RunOptions()) -> dict:
+    """run_scenario of scenario data (plain YAML data, as a file or a sweep gives it): what
+    a worker process is sent, since Drake's config structs do not pickle."""
+    from drake_polish.experiments.scenarios import scenario_from_data
+    return run_scenario(scenario_from_data(data, source), out_dir, options)
+
+
+def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -> dict:
+    scenario = loaded.scenario
+    meshcat = None
+    if options.recording:
+        from pydrake.geometry import Meshcat
+        meshcat = Meshcat()
+    result = simulate_polishing(scenario, options.duration, meshcat, options.progress_stream)
+    metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
+                                options.duration)
+    if result.times.size > 1:
+        np.savez_compressed(tmp_dir / "log.npz", time=result.times, **result.log)
+        write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
+                    tmp_dir / "plots",
+                    f"{scenario.name} ({scenario.controller.switching_gain.law})")
+    (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
+    if meshcat is not None:
+        (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
+    if options.graphviz:
+        (tmp_dir / "diagram.dot").write_text(result.diagram.GetGraphvizString(max_depth=2))
+    if result.error is not None:
+        raise result.error
+    return metrics
+
+
+def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, source: str = "",
+                      warnings: List[str] = (), duration: Optional[float] = None) -> dict:
+    """The contents of metrics.json for one polishing run."""
+    metrics = {
+        "scenario": scenario.name,
+        "source": source,
+        "description": scenario.description,
+        "seed": scenario.seed,
+        "duration_s": duration if duration is not None else scenario.duration,
+        "law": scenario.controller.switching_gain.law,
+        "status": result.status,
+        "reason": result.reason,
+        "t_end": result.t_end,
+        "real_time_factor": result.real_time_factor,
+        "controller_tick_us_median": result.controller_tick_us_median,
+        "warnings": list(warnings),
+    }
+    if result.status != "completed":
+        metrics["t_abort"] = result.t_abort
+    if result.times.size > 1:
+        summary = compute_metrics(result.log, result.times, scenario.controller.level1.fz_ref,
+                                  result.X_W_base, scenario.phases, result.t_abort)
+        metrics["t_engaged"] = summary["t_engaged"]
+        metrics.update(summary["contact_phase"])
+        metrics["phases"] = summary["phases"]
+    return metrics
+
+
+def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
+                           duration: Optional[float] = None, recording: bool = True,
+                           graphviz: bool = False, force: bool = False,
+                           progress_stream=sys.stderr, source: str = ""):
+    """Checks and runs a polishing scenario and writes its results folder (see the module
+    docstring). Returns the metrics dictionary written to metrics.json."""
+    loaded = LoadedScenario("polishing", scenario, source,
+                            check_polishing_scenario(scenario, source))
+    return run_scenario(loaded, out_dir, RunOptions(duration, recording, graphviz, force,
+                                                    progress_stream))
