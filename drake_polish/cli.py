@@ -1,6 +1,8 @@
 """The `drake-polish` command line.
 
     drake-polish run [SCENARIO ...] [--out DIR] [--duration S] [--no-recording] [--graphviz] [--force]
+    drake-polish sweep SWEEP.yaml [--out DIR] [--workers N] [--scheduler ADDR] [--resume]
+                       [--force] [--duration S] [--recording]
     drake-polish bench [SCENARIO ...] [--duration S] [--window S] [--json F] [--readme F]
     drake-polish fk Q1 ... Q7 [--json]
     drake-polish design [--f-fc HZ] [--f-rc HZ] [...]
@@ -23,21 +25,14 @@ COMPARISON = ("comparison_fsg", "comparison_asg")
 
 
 def packaged_scenarios_dir() -> Path:
-    from drake_polish.model_paths import scenarios_dir
-    return scenarios_dir()
+    from drake_polish.experiments.scenarios import packaged_scenarios_dir as shipped
+    return shipped()
 
 
 def resolve_scenario(name: str) -> Path:
     """A scenario path as given, or the name of one shipped in diagrams/."""
-    path = Path(name)
-    if path.is_file():
-        return path
-    for candidate in (packaged_scenarios_dir() / name, packaged_scenarios_dir() / f"{name}.yaml"):
-        if candidate.is_file():
-            return candidate
-    shipped = sorted(p.stem for p in packaged_scenarios_dir().glob("*.yaml"))
-    raise UsageError(f"no such scenario file (shipped scenarios: {', '.join(shipped)})",
-                     file=name)
+    from drake_polish.experiments.scenarios import resolve_scenario as resolve
+    return resolve(name)
 
 
 def cmd_run(args) -> int:
@@ -128,6 +123,41 @@ def cmd_fk(args) -> int:
     return 0
 
 
+def _resolve_sweep(name: str) -> Path:
+    """A sweep file as given, or the name of one shipped in diagrams/sweeps/."""
+    path = Path(name)
+    if path.is_file():
+        return path
+    shipped = packaged_scenarios_dir() / "sweeps"
+    for candidate in (shipped / name, shipped / f"{name}.yaml"):
+        if candidate.is_file():
+            return candidate
+    names = ", ".join(sorted(p.stem for p in shipped.glob("*.yaml")))
+    raise UsageError(f"no such sweep file (shipped sweeps: {names})", file=name)
+
+
+def cmd_sweep(args) -> int:
+    from drake_polish.experiments.sweep import SweepOptions, load_sweep, run_sweep
+    if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
+        raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
+                         value=args.duration)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"{args.workers} must be a whole number >= 1", key="--workers",
+                         value=args.workers)
+    if args.scheduler and args.workers is not None:
+        raise UsageError("--workers sizes the local cluster; with --scheduler the cluster's "
+                         "own workers run the sweep", key="--workers")
+    sweep = load_sweep(_resolve_sweep(args.sweep))
+    out = Path(args.out) if args.out else Path("results") / sweep.name
+    summary = run_sweep(sweep, out, SweepOptions(
+        workers=args.workers, scheduler=args.scheduler, resume=args.resume, force=args.force,
+        duration=args.duration, recording=args.recording))
+    print(f"{sweep.name}: {summary['total']} runs ({summary['skipped']} already done, "
+          f"{summary['ran']} run now, {summary['failed']} failed) in "
+          f"{summary['wall_s']:.1f} s -> {out}/runs.csv, {out}/summary.md")
+    return 0
+
+
 def cmd_bench(args) -> int:
     from drake_polish.experiments.bench import main_bench
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
@@ -168,6 +198,20 @@ def make_parser() -> argparse.ArgumentParser:
                                               "(default: one per core, at most one per "
                                               "scenario)")
     run.set_defaults(func=cmd_run)
+    sweep = sub.add_parser("sweep", help="run a grid of scenario variants on Dask")
+    sweep.add_argument("sweep", metavar="SWEEP.yaml", help="a sweep file (kind: sweep) or "
+                                                          "the name of a shipped one")
+    sweep.add_argument("--out", help="the sweep's folder (default: results/<sweep name>)")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: one "
+                                                   "per core)")
+    sweep.add_argument("--scheduler", help="an existing Dask scheduler, e.g. "
+                                           "tcp://host:8786 (no local cluster)")
+    sweep.add_argument("--resume", action="store_true", help="continue an existing folder: "
+                       "skip finished runs, rerun failed or missing ones")
+    sweep.add_argument("--force", action="store_true", help="replace an existing folder")
+    sweep.add_argument("--duration", type=float, help="simulated seconds of every run")
+    sweep.add_argument("--recording", action="store_true", help="write each run's recording")
+    sweep.set_defaults(func=cmd_sweep)
     bench = sub.add_parser("bench", help="speed and accuracy of the defaults beside a 1 ms "
                                           "reference")
     bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",

@@ -66,7 +66,7 @@ class BenchRun:
 
 
 def _resolve(name: str) -> Path:
-    from drake_polish.cli import resolve_scenario
+    from drake_polish.experiments.scenarios import resolve_scenario
     return resolve_scenario(name)
 
 

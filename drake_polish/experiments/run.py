@@ -53,12 +53,14 @@ class RunOptions:
         graphviz: write diagram.dot.
         force: replace an existing results folder.
         progress_stream: where the progress bar goes (None: nowhere).
+        plots: write plots/ (a sweep leaves them out: its own plots compare the runs).
     """
     duration: Optional[float] = None
     recording: bool = True
     graphviz: bool = False
     force: bool = False
     progress_stream: object = sys.stderr
+    plots: bool = True
 
 
 @dataclasses.dataclass
@@ -335,9 +337,10 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -
                                 options.duration)
     if result.times.size > 1:
         np.savez_compressed(tmp_dir / "log.npz", time=result.times, **result.log)
-        write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
-                    tmp_dir / "plots",
-                    f"{scenario.name} ({scenario.controller.switching_gain.law})")
+        if options.plots:
+            write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
+                        tmp_dir / "plots",
+                        f"{scenario.name} ({scenario.controller.switching_gain.law})")
     (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
     if meshcat is not None:
         (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())

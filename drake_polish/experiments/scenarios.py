@@ -9,7 +9,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any, List
 
-from drake_polish.errors import ScenarioError
+from drake_polish.errors import ScenarioError, UsageError
 from drake_polish.scenario import (data_kind, polishing_scenario_from_data, read_scenario_data,
                                    typed_from_data)
 
@@ -28,6 +28,30 @@ class LoadedScenario:
     scenario: Any
     source: str = ""
     warnings: List[str] = dataclasses.field(default_factory=list)
+
+
+def packaged_scenarios_dir() -> Path:
+    """The folder of the shipped scenario files (diagrams/)."""
+    from drake_polish.model_paths import scenarios_dir
+    return scenarios_dir()
+
+
+def resolve_scenario(name, relative_to: Path = None) -> Path:
+    """A scenario path as given (or relative to `relative_to`), or the name of a shipped
+    one (diagrams/NAME or diagrams/NAME.yaml)."""
+    name = str(name)
+    candidates = [Path(name)]
+    if relative_to is not None and not Path(name).is_absolute():
+        candidates.insert(0, Path(relative_to) / name)
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    for candidate in (packaged_scenarios_dir() / name, packaged_scenarios_dir() / f"{name}.yaml"):
+        if candidate.is_file():
+            return candidate
+    shipped = sorted(p.stem for p in packaged_scenarios_dir().glob("*.yaml"))
+    raise UsageError(f"no such scenario file (shipped scenarios: {', '.join(shipped)})",
+                     file=name)
 
 
 def load_scenario(path: Path) -> LoadedScenario:
