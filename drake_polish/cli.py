@@ -21,7 +21,9 @@ from pathlib import Path
 
 from drake_polish.errors import DrakePolishError, UsageError
 
-COMPARISON = ("comparison_fsg", "comparison_asg")
+# The main job: Section 8.2's comparison for every force law, the paper's two and the baselines.
+COMPARISON = ("comparison_fsg", "comparison_asg", "comparison_admittance", "comparison_pi",
+              "comparison_impedance")
 
 
 def packaged_scenarios_dir() -> Path:
@@ -188,7 +190,8 @@ def make_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run scenarios and write their results folders")
     run.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                      help="scenario files or names of shipped ones (default: the Section 8.2 "
-                          "comparison, FSG and ASG, plus a comparison table)")
+                          "comparison for FSG, ASG, admittance, PI and impedance, plus a "
+                          "comparison table)")
     run.add_argument("--out", help="results folder (default: results/<scenario>)")
     run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
     run.add_argument("--no-recording", action="store_true", help="skip the Meshcat recording")

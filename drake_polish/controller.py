@@ -17,9 +17,10 @@ Every control system updates on the one period Ts; everything between the force 
 the integrator is computed from its inputs, so the command sent at tick k uses the force
 read at tick k (the paper's loop), with the one sample of zero-order hold to tick k+1.
 
-The force law (Level 1 and its switching-gain adapter) is one sub-Diagram with fixed ports
-(FORCE_LAW_INPUTS, FORCE_LAW_OUTPUTS): MakeSlidingModeForceLaw builds the paper's; another
-law replaces it by building a Diagram with the same ports.
+The force law (Level 1 and, for the sliding mode, its switching-gain adapter) is one
+sub-Diagram with fixed ports (FORCE_LAW_INPUTS, FORCE_LAW_OUTPUTS): MakeForceLaw builds
+the one `controller.force_law` names (MakeSlidingModeForceLaw, the paper's; or a baseline:
+MakeBaselineForceLaw); another law replaces it by building a Diagram with the same ports.
 """
 
 import dataclasses
@@ -28,16 +29,18 @@ from typing import List, Optional
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (DiscreteTimeDelay, PassThrough, RandomSource,
-                                        ZeroOrderHold)
+from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay, PassThrough,
+                                        RandomSource, ZeroOrderHold)
 
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.core.levels import LEVEL1_JN_ROWS
 from drake_polish.scenario import ControllerConfig, PolishingScenario
 from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant, arm_joints, arm_limits
+from drake_polish.systems.admittance_force_task import AdmittanceForceTask
 from drake_polish.systems.force_filter import ForceSensorFilter
 from drake_polish.systems.home_task import HomeConfigurationTask
 from drake_polish.systems.kinematics import ToolKinematics
+from drake_polish.systems.pi_force_task import PIForceTask
 from drake_polish.systems.reference import ReferencePath, ReferencePathConfig
 from drake_polish.systems.sensor_faults import FaultsConfig, SensorFaults
 from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
@@ -49,11 +52,14 @@ from drake_polish.systems.velocity_integrator import VelocityCommandIntegrator
 
 # The force law's ports (its sub-Diagram exports exactly these).
 FORCE_LAW_INPUTS = ("wrench", "Jn", "arm_state")
-FORCE_LAW_OUTPUTS = ("A", "b", "phi", "sigma", "engaged", "switching_gain", "adapted")
+FORCE_LAW_OUTPUTS = ("A", "b", "phi", "sigma", "engaged", "acceleration", "switching_gain",
+                     "adapted")
 # The controller's outputs besides qdot_command and status, for the runner's logs.
 LOGGED_OUTPUTS = ("wrench_filtered", "wrench_seen", "phi", "sigma", "engaged",
-                  "switching_gain", "adapted", "pose", "pose_ref", "tracking_error",
-                  "qdot_integrated", "level1_min_singular_value")
+                  "switching_gain", "adapted", "level1_acceleration", "pose", "pose_ref",
+                  "tracking_error", "qdot_integrated", "level1_min_singular_value")
+# Level 1's outputs every force law's task system has (ForceTaskBase).
+_TASK_OUTPUTS = ("A", "b", "phi", "sigma", "engaged", "acceleration")
 
 
 @dataclasses.dataclass
@@ -100,13 +106,51 @@ def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
     builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
     for name in FORCE_LAW_INPUTS:
         builder.ExportInput(level1.GetInputPort(name), name)
-    for name in ("A", "b", "phi", "sigma", "engaged"):
+    for name in _TASK_OUTPUTS:
         builder.ExportOutput(level1.GetOutputPort(name), name)
     for name in ("switching_gain", "adapted"):
         builder.ExportOutput(adapter.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.set_name("force_law")
     return diagram
+
+
+def MakeBaselineTask(ctrl: ControllerConfig, num_joints: int):
+    """The Level 1 task system of a baseline force law (ctrl.force_law: pi, admittance,
+    impedance), on ctrl.level1's rows, approach and engagement."""
+    if ctrl.force_law == "pi":
+        return PIForceTask(ctrl.level1, ctrl.pi, num_joints, ctrl.period)
+    if ctrl.force_law in ("admittance", "impedance"):
+        return AdmittanceForceTask(ctrl.level1, getattr(ctrl, ctrl.force_law), num_joints,
+                                   ctrl.period)
+    raise ValueError(f"{ctrl.force_law!r} is not a baseline force law (pi, admittance, "
+                     f"impedance)")
+
+
+def MakeBaselineForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
+    """A baseline force law (no switching gain: its switching_gain and adapted outputs are
+    constant zeros, so that the logs and the supervisor see the same ports)."""
+    builder = DiagramBuilder()
+    level1 = builder.AddNamedSystem(f"level1_{ctrl.force_law}",
+                                    MakeBaselineTask(ctrl, num_joints))
+    zeros = builder.AddNamedSystem("no_switching_gain", ConstantVectorSource(
+        np.zeros(len(LEVEL1_JN_ROWS))))
+    for name in FORCE_LAW_INPUTS:
+        builder.ExportInput(level1.GetInputPort(name), name)
+    for name in _TASK_OUTPUTS:
+        builder.ExportOutput(level1.GetOutputPort(name), name)
+    for name in ("switching_gain", "adapted"):
+        builder.ExportOutput(zeros.get_output_port(), name)
+    diagram = builder.Build()
+    diagram.set_name("force_law")
+    return diagram
+
+
+def MakeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
+    """The force law `ctrl.force_law` names."""
+    if ctrl.force_law == "sliding_mode":
+        return MakeSlidingModeForceLaw(ctrl, num_joints)
+    return MakeBaselineForceLaw(ctrl, num_joints)
 
 
 def MakePolishingController(config: PolishingControllerConfig = PolishingControllerConfig(),
@@ -118,7 +162,7 @@ def MakePolishingController(config: PolishingControllerConfig = PolishingControl
         arm_plant: the arm model for the kinematics and the joint limits (default:
             MakeArmPlant()); the diagram keeps it alive.
         force_law: a Diagram with the ports FORCE_LAW_INPUTS / FORCE_LAW_OUTPUTS in place of
-            the paper's sliding-mode law (default: MakeSlidingModeForceLaw).
+            the one the configuration names (default: MakeForceLaw(config.controller)).
 
     Input ports: wrench (6, raw, sensor convention), arm_state (2n).
     Output ports: qdot_command (n), status (SupervisorStatus), and LOGGED_OUTPUTS.
@@ -140,8 +184,7 @@ def MakePolishingController(config: PolishingControllerConfig = PolishingControl
     kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
         arm_plant, TCP_FRAME, BASE_FRAME))
     builder.Connect(arm_state, kinematics.get_input_port())
-    law = builder.AddSystem(force_law if force_law is not None
-                            else MakeSlidingModeForceLaw(ctrl, n))
+    law = builder.AddSystem(force_law if force_law is not None else MakeForceLaw(ctrl, n))
     for name, port in (("wrench", wrench_seen), ("Jn", kinematics.GetOutputPort("Jn")),
                        ("arm_state", arm_state)):
         builder.Connect(port, law.GetInputPort(name))
@@ -157,6 +200,7 @@ def MakePolishingController(config: PolishingControllerConfig = PolishingControl
     builder.ExportOutput(supervisor.GetOutputPort("status"), "status")
     logged = {name: law.GetOutputPort(name)
               for name in ("phi", "sigma", "engaged", "switching_gain", "adapted")}
+    logged["level1_acceleration"] = law.GetOutputPort("acceleration")
     logged.update(wrench_filtered=force_filter.get_output_port(), wrench_seen=wrench_seen,
                   pose=kinematics.GetOutputPort("pose"),
                   pose_ref=reference.GetOutputPort("pose_ref"),

@@ -3,6 +3,7 @@
 import argparse
 import sys
 
+from drake_polish.core.force_laws import NOMINAL_CONTACT_STIFFNESS, baseline_design_table
 from drake_polish.core.design import (
     POLE_CONVENTIONS, YAML_LAYOUTS, check_design, design_table, design_yaml, propose_design)
 
@@ -24,6 +25,10 @@ def add_design_arguments(parser: argparse.ArgumentParser):
     group.add_argument("--yaml-layout", choices=YAML_LAYOUTS, default="flat",
                        help="'flat': the six keys; 'controller': nested as the scenario's "
                             "controller: {period, level1, level2, level3}")
+    group.add_argument("--contact-stiffness", type=float, nargs=3, default=None,
+                       metavar=("KZ", "KALPHA", "KBETA"),
+                       help="contact stiffness estimate for the baselines' gains: N/m along "
+                            "z, N m/rad about x and y; default the nominal station's")
     check = parser.add_argument_group(
         "check", "check a configuration against Section 6's rules; values not given are "
                  "the proposed ones")
@@ -68,8 +73,17 @@ def run_design(args) -> int:
     except ValueError as error:
         print(f"drake-polish design: invalid input: {error}", file=sys.stderr)
         return 2
+    try:
+        kc = [design.kc] * 3 if args.kc is None else args.kc * (3 // len(args.kc))
+        baselines = baseline_design_table(
+            kc, args.contact_stiffness or NOMINAL_CONTACT_STIFFNESS)
+    except ValueError as error:
+        print(f"drake-polish design: invalid input: {error}", file=sys.stderr)
+        return 2
     print(design_table(design))
     print(design_yaml(design, layout=args.yaml_layout), end="")
+    print()
+    print(baselines, end="")
     if args.check:
         print()
         for violation in violations:

@@ -32,6 +32,7 @@ CONTROLLER_SIGNALS = {
     "engaged": "engaged",
     "switching_gain": "switching_gain",
     "adapted": "adapted",
+    "level1_acceleration": "level1_acceleration",
     "pose": "pose",
     "pose_ref": "pose_ref",
     "tracking_error": "tracking_error",

@@ -26,8 +26,10 @@ from pydrake.systems.framework import LeafSystem
 from drake_polish.core.switching_gains import SwitchingGainConfig, make_gain_law
 from drake_polish.errors import ScenarioError
 from drake_polish.station import StationConfig, arm_joint_count
+from drake_polish.systems.admittance_force_task import AdmittanceForceTaskConfig, impedance_config
 from drake_polish.systems.force_filter import ForceSensorFilterConfig
 from drake_polish.systems.home_task import HomeConfigurationTaskConfig
+from drake_polish.systems.pi_force_task import PIForceTaskConfig
 from drake_polish.systems.reference import ReferencePathConfig
 from drake_polish.systems.sensor_faults import FaultsConfig
 from drake_polish.systems.supervisor import SupervisorConfig
@@ -35,7 +37,8 @@ from drake_polish.systems.sliding_mode_task import SlidingModeForceTaskConfig
 from drake_polish.systems.tracking_task import TrackingTaskConfig
 
 __all__ = ["ControllerConfig", "PhaseConfig", "PolishingScenario", "ScenarioError",
-           "SCENARIO_KINDS", "load_polishing_scenario", "polishing_scenario_from_data",
+           "SCENARIO_KINDS", "FORCE_LAWS", "law_label", "load_polishing_scenario",
+           "polishing_scenario_from_data",
            "check_polishing_scenario", "validate_polishing_scenario", "read_scenario_data",
            "typed_from_data", "scenario_kind", "data_kind"]
 
@@ -49,8 +52,15 @@ class ControllerConfig:
             step.
         sensor_filter: the 73 Hz first-order filter (it runs at the sensor's rate: the
             plant step in simulation).
-        level1: the sliding-mode force task and its approach phase.
-        switching_gain: the switching-gain law (FSG, M1-M5) of Level 1.
+        force_law: Level 1's law once engaged: "sliding_mode" (the paper's; FSG and every
+            ASG law, by `switching_gain`), or a baseline: "pi", "admittance", "impedance".
+        level1: what every force law shares: Kc, Fz,ref, the sign convention, the approach
+            phase and engagement (and Kc is every law's bandwidth budget, 1/Kc).
+        switching_gain: the switching-gain law (FSG, M1-M5) of the sliding mode.
+        pi: the PI baseline's gains (force_law "pi").
+        admittance: the admittance baseline's (force_law "admittance").
+        impedance: the impedance baseline's, an admittance with a virtual spring
+            (force_law "impedance").
         level2: reference tracking.
         level3: the pull toward the home configuration.
         rcond: relative tolerance of the pseudoinverses (Section 7: 0.01).
@@ -60,9 +70,14 @@ class ControllerConfig:
     period: float = 0.02
     sensor_filter: ForceSensorFilterConfig = dataclasses.field(
         default_factory=ForceSensorFilterConfig)
+    force_law: str = "sliding_mode"
     level1: SlidingModeForceTaskConfig = dataclasses.field(
         default_factory=SlidingModeForceTaskConfig)
     switching_gain: SwitchingGainConfig = dataclasses.field(default_factory=SwitchingGainConfig)
+    pi: PIForceTaskConfig = dataclasses.field(default_factory=PIForceTaskConfig)
+    admittance: AdmittanceForceTaskConfig = dataclasses.field(
+        default_factory=AdmittanceForceTaskConfig)
+    impedance: AdmittanceForceTaskConfig = dataclasses.field(default_factory=impedance_config)
     level2: TrackingTaskConfig = dataclasses.field(default_factory=TrackingTaskConfig)
     level3: HomeConfigurationTaskConfig = dataclasses.field(
         default_factory=HomeConfigurationTaskConfig)
@@ -114,6 +129,10 @@ class PolishingScenario:
 
 
 SCENARIO_KINDS = ("polishing", "dc_motor")
+# Level 1's laws (controller.force_law), and how reports name them (the sliding mode by its
+# switching-gain law: FSG, M1-M5).
+FORCE_LAWS = ("sliding_mode", "pi", "admittance", "impedance")
+BASELINE_LABELS = {"pi": "PI", "admittance": "admittance", "impedance": "impedance"}
 # The robot controller's bandwidth f_RC the design rules compare with (Section 8.1: about
 # 30 Hz, which the simulated joint servo is built to match).
 DESIGN_F_RC_HZ = 30.0
@@ -123,6 +142,11 @@ CONTACT_MODELS = ("hydroelastic_with_fallback", "point")
 
 # ---------------------------------------------------------------------------------------
 # Reading: YAML text -> plain data -> typed (Drake's yaml_load_typed is the schema).
+
+def law_label(controller: ControllerConfig) -> str:
+    """How reports name a controller's Level 1 law: FSG, M1-M5, PI, admittance, impedance."""
+    return BASELINE_LABELS.get(controller.force_law, controller.switching_gain.law)
+
 
 def read_scenario_data(path: Path) -> dict:
     """The scenario file as plain data (a mapping), read and parsed once."""
@@ -305,11 +329,17 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
     _check_plant_and_rates(scenario, fail)
     if not 0 <= scenario.controller.rcond < 1:
         fail("controller.rcond", scenario.controller.rcond, "must lie in [0, 1)")
+    if scenario.controller.force_law not in FORCE_LAWS:
+        fail("controller.force_law", scenario.controller.force_law,
+             f"is not a force law (choose one of {', '.join(FORCE_LAWS)})")
     try:
         make_gain_law(scenario.controller.switching_gain, 3)  # e.g. one weight per constraint
     except ValueError as e:
         raise ScenarioError(str(e), file=source, key="controller.switching_gain") from e
     for key, config in (("controller.level1", scenario.controller.level1),
+                        ("controller.pi", scenario.controller.pi),
+                        ("controller.admittance", scenario.controller.admittance),
+                        ("controller.impedance", scenario.controller.impedance),
                         ("controller.level2", scenario.controller.level2),
                         ("controller.level3", scenario.controller.level3),
                         ("reference", scenario.reference),

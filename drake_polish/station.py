@@ -444,11 +444,23 @@ def tool_stiffness_report(config: StationConfig = StationConfig()):
     contact = contact_stiffness()
     k_support = config.plate_support.table_stiffness
     k_total = 1.0 / (1 / k_servo + 1 / contact + 1 / k_support)
+    # About the tool's x (and y): the face tilting on the compliant box (k per area over the
+    # face, k·a²/12) in series with the support's rotational spring k_table·ℓ².
+    rotational_contact = contact * TOOL_FACE_SIDE ** 2 / 12.0
+    rotational_support = k_support * config.plate_support.rotational_length ** 2
     return {"servo_N_per_m": k_servo, "contact_N_per_m": contact,
-            "support_N_per_m": k_support, "series_N_per_m": k_total}
+            "support_N_per_m": k_support, "series_N_per_m": k_total,
+            "rotational_contact_Nm_per_rad": rotational_contact,
+            "rotational_support_Nm_per_rad": rotational_support,
+            "rotational_series_Nm_per_rad": 1.0 / (1 / rotational_contact
+                                                    + 1 / rotational_support)}
 
 
-def contact_stiffness(modulus=2.7e5, face_side=0.043, half_depth=PLATE_CONTACT_DEPTH / 2):
+TOOL_FACE_SIDE = 0.043  # the tool's square face (m), models/end_effector/polishing_tool.sdf
+
+
+def contact_stiffness(modulus=2.7e5, face_side=TOOL_FACE_SIDE,
+                      half_depth=PLATE_CONTACT_DEPTH / 2):
     """Hydroelastic normal stiffness of the tool face on the plate: E·A / (d/2) (N/m), d the
     depth of the plate's compliant collision box (see models/scene/plate.sdf)."""
     return modulus * face_side ** 2 / half_depth

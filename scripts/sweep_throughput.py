@@ -58,8 +58,8 @@ def main():
             runs.append(time.perf_counter() - start)
     w1, w2 = statistics.median(walls[1]), statistics.median(walls[2])
     print(f"8 runs of comparison_asg, {args.duration:g} s each (medians of {args.repeat}):")
-    print(f"| workers | sweep wall (s) | runs per minute | runs' own time, summed (s) | "
-          f"machinery per run (s) |")
+    print("| workers | sweep wall (s) | runs per minute | runs' own time, summed (s) | "
+          "machinery per run (s) |")
     print("|---|---|---|---|---|")
     for workers, wall in ((1, w1), (2, w2)):
         mine = statistics.median(own[workers])

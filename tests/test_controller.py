@@ -163,3 +163,28 @@ def test_config_from_a_scenario_carries_its_sensor_period():
     attribute = controller.GetSubsystemByName("force_filter") \
         .GetUniquePeriodicDiscreteUpdateAttribute()
     assert attribute.period_sec() == pytest.approx(0.001)
+
+
+@pytest.mark.parametrize("law", ["pi", "admittance", "impedance"])
+def test_each_baseline_presses_with_the_reference_force_in_closed_loop(law):
+    """The comparison's first 7 s with a baseline force law: it engages where the sliding
+    mode does (the same approach), then holds Fz within 1.5 N of Fz,ref = -15 N from 1 s
+    after engagement, the tool perpendicular within 0.5 deg, contact never lost."""
+    from drake_polish.cli import packaged_scenarios_dir
+    from drake_polish.experiments.run import simulate_polishing
+    from drake_polish.scenario import load_polishing_scenario
+    from drake_polish.systems.ground_truth import GroundTruthView
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / f"comparison_{law}.yaml")
+    result = simulate_polishing(scenario, duration=7.0, progress_stream=None)
+    assert result.status == "completed"
+    engaged = result.log["engaged"][0] > 0
+    t_engaged = result.times[np.argmax(engaged)]
+    assert 2.5 < t_engaged < 3.2
+    settled = result.times >= t_engaged + 1.0
+    fz = result.log["wrench"][2, settled]
+    assert np.max(np.abs(fz + 15.0)) < 1.5
+    assert np.max(GroundTruthView(result.log["truth"]).tilt_deg[settled]) < 0.5
+    name = {"pi": "level1_pi", "admittance": "level1_admittance",
+            "impedance": "level1_impedance"}[law]
+    assert result.diagram.GetSubsystemByName("controller").GetSubsystemByName(
+        "force_law").GetSubsystemByName(name) is not None

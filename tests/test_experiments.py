@@ -23,6 +23,13 @@ def comparison(tmp_path_factory):
     return {law: run(f"comparison_{law}", tmp_path_factory) for law in ("fsg", "asg")}
 
 
+@pytest.fixture(scope="session")
+def baselines(tmp_path_factory):
+    """The Section 8.2 comparison with each baseline force law, 100 s each."""
+    return {law: run(f"comparison_{law}", tmp_path_factory)
+            for law in ("admittance", "pi", "impedance")}
+
+
 def phase(metrics, name):
     return next(p for p in metrics["phases"] if p["name"] == name)
 
@@ -111,3 +118,38 @@ def test_the_tool_never_goes_through_the_plate(comparison):
     """In the comparison runs the TCP stays within 1 mm of the plate's surface."""
     for metrics in comparison.values():
         assert metrics["tcp_penetration_max_mm"] < 1.0
+
+
+def test_every_force_law_keeps_contact_through_the_comparison(comparison, baselines):
+    """FSG, ASG, admittance, PI and impedance: contact fraction 1.0 and no loss over the
+    whole contact phase, the lifted corner included."""
+    for metrics in list(comparison.values()) + list(baselines.values()):
+        assert metrics["status"] == "completed", metrics["scenario"]
+        assert metrics["contact_fraction"] == 1.0, metrics["scenario"]
+        assert metrics["contact_losses"] == 0, metrics["scenario"]
+
+
+def test_on_the_supported_plate_the_linear_laws_are_smoother_and_keep_the_tool_square(
+        comparison, baselines):
+    """Supported plate (0-25 s): every baseline asks for a smaller tool-axis acceleration
+    than either sliding mode (a_z RMS), tilts the tool less, and its force error is within
+    0.25 N of ASG's (README: where the baselines beat the sliding mode)."""
+    sliding = [phase(m, "supported") for m in comparison.values()]
+    for law, metrics in baselines.items():
+        supported = phase(metrics, "supported")
+        assert supported["accel_z_rms"] < min(p["accel_z_rms"] for p in sliding), law
+        assert supported["tilt_rms_deg"] < min(p["tilt_rms_deg"] for p in sliding), law
+        assert supported["force_rms_error_N"] < phase(comparison["asg"], "supported")[
+            "force_rms_error_N"] + 0.25, law
+
+
+def test_with_the_corner_lifted_the_sliding_mode_holds_the_force_better(comparison,
+                                                                        baselines):
+    """Corner lifted (26-70 s): the soft, moving sheet. Both sliding modes keep the force
+    error below every baseline's; the admittance's grows past 2 N RMS (its force error at
+    rest on a surface moving at v is D·v/P), the PI's integral keeps it under 1 N."""
+    lifted = {law: phase(m, "corner lifted")["force_rms_error_N"]
+              for law, m in list(comparison.items()) + list(baselines.items())}
+    assert max(lifted["fsg"], lifted["asg"]) < min(lifted[b] for b in baselines)
+    assert lifted["admittance"] > 2.0 and lifted["impedance"] > 2.0
+    assert lifted["pi"] < 1.0

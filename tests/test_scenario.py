@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from drake_polish.cli import main, packaged_scenarios_dir
+from drake_polish.errors import ScenarioError
 from drake_polish.scenario import (load_polishing_scenario, scenario_kind,
                                    validate_polishing_scenario)
 
@@ -34,6 +35,34 @@ def test_comparison_files_differ_only_in_the_law():
     fsg.controller.switching_gain = asg.controller.switching_gain
     fsg.name, fsg.description = asg.name, asg.description
     assert repr(fsg) == repr(asg)
+
+
+@pytest.mark.parametrize("law", ["admittance", "pi", "impedance"])
+def test_baseline_comparison_files_differ_only_in_the_force_law(law):
+    """comparison_<baseline> is comparison_fsg but for controller.force_law (its gains by the
+    design rule: nothing tuned per scenario)."""
+    fsg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_fsg.yaml")
+    baseline = load_polishing_scenario(packaged_scenarios_dir() / f"comparison_{law}.yaml")
+    assert fsg.controller.force_law == "sliding_mode" and baseline.controller.force_law == law
+    assert getattr(baseline.controller, law) == getattr(type(baseline.controller)(), law)
+    baseline.controller.force_law = "sliding_mode"
+    baseline.controller.switching_gain = fsg.controller.switching_gain
+    baseline.name, baseline.description = fsg.name, fsg.description
+    assert repr(baseline) == repr(fsg)
+
+
+def test_unknown_force_law_is_refused_naming_the_key(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("controller:\n  force_law: pid\n")
+    with pytest.raises(ScenarioError, match="controller.force_law.*'pid' is not a force law"):
+        load_polishing_scenario(path)
+
+
+def test_bad_baseline_gains_are_refused_naming_the_key(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("controller:\n  force_law: pi\n  pi: {kp: [0.001, 0.1]}\n")
+    with pytest.raises(ScenarioError, match="controller.pi.*kp needs three positive"):
+        load_polishing_scenario(path)
 
 
 BAD = {

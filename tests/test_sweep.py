@@ -1,12 +1,10 @@
 """Sweeps: resolving a sweep file, running it on a Dask cluster, resuming, faults."""
 
 import csv
-import json
 import os
 import signal
 import threading
 import time
-from pathlib import Path
 
 import pytest
 

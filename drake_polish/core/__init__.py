@@ -12,6 +12,12 @@ from drake_polish.core.angles import (
 from drake_polish.core.constraints import constraint_sigma, modified_constraint
 from drake_polish.core.design import check_design, propose_design
 from drake_polish.core.dh import paper_robot_jacobian
+from drake_polish.core.force_laws import (
+    admittance_acceleration,
+    design_admittance_gains,
+    design_pi_gains,
+    pi_acceleration,
+)
 from drake_polish.core.levels import (
     home_configuration_task,
     level1_matrix,
@@ -30,15 +36,19 @@ __all__ = [
     "GAIN_LAWS",
     "POSE_AXES",
     "SwitchingGainLaw",
+    "admittance_acceleration",
     "angular_velocity_map",
     "check_design",
     "constraint_sigma",
+    "design_admittance_gains",
+    "design_pi_gains",
     "home_configuration_task",
     "level1_matrix",
     "make_gain_law",
     "modified_constraint",
     "paper_angles_from_rotation",
     "paper_robot_jacobian",
+    "pi_acceleration",
     "pinv_svd",
     "prioritized_solve",
     "propose_design",

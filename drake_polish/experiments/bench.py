@@ -46,7 +46,8 @@ PROFILED = {
                         "_calc_forces"])],
     "ground_truth": [("drake_polish.systems.ground_truth", "GroundTruth", ["_calc"])],
 }
-CONTROLLER_MODULES = ["kinematics", "sliding_mode_task", "switching_gain_adapter", "reference",
+CONTROLLER_MODULES = ["kinematics", "force_task", "sliding_mode_task", "pi_force_task",
+                      "admittance_force_task", "switching_gain_adapter", "reference",
                       "tracking_task", "home_task", "task_priority_solver",
                       "velocity_integrator", "supervisor", "sensor_faults"]
 

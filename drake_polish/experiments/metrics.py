@@ -66,8 +66,9 @@ def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.n
     return errors
 
 
-def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
-    """The metric set over the samples in `mask`."""
+def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True) -> Dict[str, float]:
+    """The metric set over the samples in `mask` (the switching gain's range only for the
+    sliding mode: the baselines have none)."""
     if not np.any(mask):
         return {"samples": 0}
     Fz = log["wrench"][2, mask]
@@ -78,7 +79,7 @@ def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
     tilt = truth.tilt_deg[mask]
     gain_z = log["switching_gain"][0, mask]
     depth = -truth.tcp_in_plate_z[mask]
-    return {
+    result = {
         "samples": int(mask.sum()),
         "tcp_penetration_max_mm": float(np.max(depth) * 1e3),
         "force_rms_error_N": float(np.sqrt(np.mean(err ** 2))),
@@ -89,12 +90,19 @@ def window_metrics(log, mask, fz_ref, xy_err) -> Dict[str, float]:
         "tilt_rms_deg": float(np.sqrt(np.mean(tilt ** 2))),
         "tilt_max_deg": float(np.max(tilt)),
         "xy_rms_mm": float(np.sqrt(np.mean(xy_err[mask] ** 2)) * 1e3),
-        "gain": {"min": float(gain_z.min()), "max": float(gain_z.max()),
-                 "final": float(gain_z[-1])},
     }
+    if "level1_acceleration" in log:
+        # The smoothness of the command: the sliding mode's ±W̄u⁺/Kc switching against a
+        # linear law's demand (m/s² along the tool axis).
+        result["accel_z_rms"] = float(np.sqrt(np.mean(log["level1_acceleration"][0, mask] ** 2)))
+    if sliding_mode:
+        result["gain"] = {"min": float(gain_z.min()), "max": float(gain_z.max()),
+                          "final": float(gain_z[-1])}
+    return result
 
 
-def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None):
+def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None,
+                    sliding_mode: bool = True):
     """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
 
     The contact phase starts at engagement (the first sample with Level 1 engaged) and ends
@@ -106,13 +114,13 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
     contact = engaged.copy()
     if t_abort is not None:
         contact &= times <= t_abort
-    result = {"t_engaged": t_engaged, "contact_phase": window_metrics(log, contact, fz_ref,
-                                                                       xy_err)}
+    result = {"t_engaged": t_engaged,
+              "contact_phase": window_metrics(log, contact, fz_ref, xy_err, sliding_mode)}
     result["phases"] = []
     for phase in phases:
         mask = contact & (times >= phase.t0) & (times <= phase.t1)
         entry = {"name": phase.name, "t0": phase.t0,
                  "t1": phase.t1 if math.isfinite(phase.t1) else float(times[-1])}
-        entry.update(window_metrics(log, mask, fz_ref, xy_err))
+        entry.update(window_metrics(log, mask, fz_ref, xy_err, sliding_mode))
         result["phases"].append(entry)
     return result

@@ -13,8 +13,9 @@ from drake_polish.experiments.metrics import sliding_mask  # noqa: E402
 DARK_BLUE, LIGHT_CYAN, RED = "#1f3f99", "#66d9ef", "#cc2222"
 
 
-def plot_constraints(times, log, path: Path, title: str):
-    """φ_i (dark blue) and σ_i (light cyan) for z, α, β; commutation; switching gain u_z⁺."""
+def plot_constraints(times, log, path: Path, title: str, sliding_mode: bool = True):
+    """φ_i (dark blue) and σ_i (light cyan) for z, α, β; commutation; the switching gain u_z⁺
+    (the sliding mode) or the commanded acceleration along the tool axis (a baseline)."""
     fig, axes = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
     labels = [("z", "N"), ("α", "N·m"), ("β", "N·m")]
     for i, (name, unit) in enumerate(labels):
@@ -31,8 +32,12 @@ def plot_constraints(times, log, path: Path, title: str):
     axes[3].set_ylabel("sign(φ_z)")
     axes[3].set_ylim(-1.3, 1.3)
     axes[3].legend(loc="upper right", fontsize=8)
-    axes[4].plot(times, log["switching_gain"][0], color=DARK_BLUE)
-    axes[4].set_ylabel("u_z⁺ = W̄_z·u⁺ (m/s)")
+    if sliding_mode or "level1_acceleration" not in log:
+        axes[4].plot(times, log["switching_gain"][0], color=DARK_BLUE)
+        axes[4].set_ylabel("u_z⁺ = W̄_z·u⁺ (m/s)")
+    else:
+        axes[4].plot(times, log["level1_acceleration"][0], color=DARK_BLUE, lw=0.6)
+        axes[4].set_ylabel("a_z asked (m/s²)")
     axes[4].set_xlabel("time (s)")
     axes[4].grid(alpha=0.3)
     fig.suptitle(title)
@@ -107,7 +112,7 @@ def plot_path(times, log, path: Path, title: str):
     plt.close(fig)
 
 
-def write_plots(times, log, fz_ref, plots_dir: Path, title: str):
+def write_plots(times, log, fz_ref, plots_dir: Path, title: str, sliding_mode: bool = True):
     """Writes every figure of a run into plots_dir; returns their paths."""
     plots_dir.mkdir(parents=True, exist_ok=True)
     paths = {
@@ -116,7 +121,7 @@ def write_plots(times, log, fz_ref, plots_dir: Path, title: str):
         "pose": plots_dir / "pose.png",
         "path": plots_dir / "path.png",
     }
-    plot_constraints(times, log, paths["constraints"], title)
+    plot_constraints(times, log, paths["constraints"], title, sliding_mode)
     plot_force(times, log, fz_ref, paths["force"], title)
     plot_pose(times, log, paths["pose"], title)
     plot_path(times, log, paths["path"], title)

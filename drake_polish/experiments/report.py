@@ -1,4 +1,4 @@
-"""The FSG-against-ASG comparison table, from two runs' metrics."""
+"""The comparison table of the force laws (FSG, ASG and the baselines), from runs' metrics."""
 
 from pathlib import Path
 from typing import Dict
@@ -12,6 +12,7 @@ ROWS = [
     ("tilt_rms_deg", "tilt RMS (deg)", "{:.2f}"),
     ("tilt_max_deg", "tilt max (deg)", "{:.2f}"),
     ("xy_rms_mm", "XY RMS error (mm)", "{:.2f}"),
+    ("accel_z_rms", "commanded a_z RMS (m/s²): smoothness", "{:.4f}"),
 ]
 
 

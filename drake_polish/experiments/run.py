@@ -33,7 +33,7 @@ from drake_polish.errors import OutputExistsError, ScenarioError
 from drake_polish.experiments.metrics import compute_metrics
 from drake_polish.experiments.plots import write_plots
 from drake_polish.experiments.scenarios import LoadedScenario
-from drake_polish.scenario import PolishingScenario, check_polishing_scenario
+from drake_polish.scenario import PolishingScenario, check_polishing_scenario, law_label
 from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 from drake_polish.systems.timing import TickTimer
 
@@ -340,7 +340,8 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -
         if options.plots:
             write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
                         tmp_dir / "plots",
-                        f"{scenario.name} ({scenario.controller.switching_gain.law})")
+                        f"{scenario.name} ({law_label(scenario.controller)})",
+                        scenario.controller.force_law == "sliding_mode")
     (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
     if meshcat is not None:
         (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
@@ -360,7 +361,8 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
         "description": scenario.description,
         "seed": scenario.seed,
         "duration_s": duration if duration is not None else scenario.duration,
-        "law": scenario.controller.switching_gain.law,
+        "law": law_label(scenario.controller),
+        "force_law": scenario.controller.force_law,
         "status": result.status,
         "reason": result.reason,
         "t_end": result.t_end,
@@ -372,7 +374,8 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
         metrics["t_abort"] = result.t_abort
     if result.times.size > 1:
         summary = compute_metrics(result.log, result.times, scenario.controller.level1.fz_ref,
-                                  result.X_W_base, scenario.phases, result.t_abort)
+                                  result.X_W_base, scenario.phases, result.t_abort,
+                                  scenario.controller.force_law == "sliding_mode")
         metrics["t_engaged"] = summary["t_engaged"]
         metrics.update(summary["contact_phase"])
         metrics["phases"] = summary["phases"]

@@ -55,7 +55,7 @@ SINGLE_THREAD_ENVIRONMENT = {name: "1" for name in (
 SUMMARY_METRICS = [("contact_fraction", min), ("contact_losses", max),
                    ("force_rms_error_N", max), ("force_max_abs_error_N", max),
                    ("sliding_fraction", min), ("tilt_rms_deg", max), ("xy_rms_mm", max),
-                   ("gain.max", max)]
+                   ("accel_z_rms", max), ("gain.max", max)]
 PLOT_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction",
                 "contact_fraction", "force_max_abs_error_N", "tilt_rms_deg"]
 HEATMAP_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction"]

@@ -1,11 +1,15 @@
 """Drake systems of drake_polish: one LeafSystem per module, thin wrappers over core/."""
 
 from drake_polish.core.switching_gains import SwitchingGainConfig
+from drake_polish.systems.admittance_force_task import (AdmittanceForceTask,
+                                                        AdmittanceForceTaskConfig)
 from drake_polish.systems.force_filter import ForceSensorFilter, ForceSensorFilterConfig
+from drake_polish.systems.force_task import ForceTaskBase
 from drake_polish.systems.ft_sensor import ForceTorqueSensor, ForceTorqueSensorConfig
 from drake_polish.systems.ground_truth import GroundTruth, GroundTruthView
 from drake_polish.systems.home_task import HomeConfigurationTask, HomeConfigurationTaskConfig
 from drake_polish.systems.kinematics import ToolKinematics, paper_pose_and_jacobians
+from drake_polish.systems.pi_force_task import PIForceTask, PIForceTaskConfig
 from drake_polish.systems.plate_support import (PlateSupport, PlateSupportConfig,
                                                 SupportKeyframe, SupportState)
 from drake_polish.systems.reference import ReferencePath, ReferencePathConfig
@@ -20,6 +24,9 @@ from drake_polish.systems.tracking_task import TrackingTask, TrackingTaskConfig
 from drake_polish.systems.velocity_integrator import VelocityCommandIntegrator
 
 __all__ = [
+    "AdmittanceForceTask", "AdmittanceForceTaskConfig",
+    "ForceTaskBase",
+    "PIForceTask", "PIForceTaskConfig",
     "ForceSensorFilter", "ForceSensorFilterConfig",
     "ForceTorqueSensor", "ForceTorqueSensorConfig",
     "GroundTruth", "GroundTruthView",

@@ -2,7 +2,6 @@
 
 from typing import Sequence
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.task_priority import DEFAULT_RCOND, prioritized_solve_fast
