@@ -3,6 +3,7 @@
     drake-polish run [SCENARIO ...] [--out DIR] [--duration S] [--no-recording] [--graphviz] [--force]
     drake-polish sweep SWEEP.yaml [--out DIR] [--workers N] [--scheduler ADDR] [--resume]
                        [--force] [--duration S] [--recording]
+    drake-polish map DIR
     drake-polish bench [SCENARIO ...] [--duration S] [--window S] [--json F] [--readme F]
     drake-polish fk Q1 ... Q7 [--json]
     drake-polish design [--f-fc HZ] [--f-rc HZ] [...]
@@ -156,7 +157,15 @@ def cmd_sweep(args) -> int:
         duration=args.duration, recording=args.recording))
     print(f"{sweep.name}: {summary['total']} runs ({summary['skipped']} already done, "
           f"{summary['ran']} run now, {summary['failed']} failed) in "
-          f"{summary['wall_s']:.1f} s -> {out}/runs.csv, {out}/summary.md")
+          f"{summary['wall_s']:.1f} s -> {out}/runs.csv, {out}/summary.md"
+          + (f", {out}/map.md" if sweep.map is not None else ""))
+    return 0
+
+
+def cmd_map(args) -> int:
+    from drake_polish.experiments.maps import rewrite_map
+    for path in rewrite_map(Path(args.folder)):
+        print(path)
     return 0
 
 
@@ -215,6 +224,10 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--duration", type=float, help="simulated seconds of every run")
     sweep.add_argument("--recording", action="store_true", help="write each run's recording")
     sweep.set_defaults(func=cmd_sweep)
+    map_ = sub.add_parser("map", help="rewrite a finished sweep folder's map (map.md, "
+                                       "plots/map.png) from its runs.csv")
+    map_.add_argument("folder", metavar="DIR", help="a sweep's folder")
+    map_.set_defaults(func=cmd_map)
     bench = sub.add_parser("bench", help="speed and accuracy of the defaults beside a 1 ms "
                                           "reference")
     bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",

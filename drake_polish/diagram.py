@@ -76,7 +76,7 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None) -> Polishing
     Ts = scenario.controller.period
     builder = DiagramBuilder()
     station = builder.AddSystem(MakePolishingStation(
-        scenario.station, meshcat, 1.0 / scenario.recording_fps))
+        scenario.station, meshcat, 1.0 / scenario.recording_fps, scenario.seed))
     plant = station.GetSubsystemByName("plant")
     controller = AddPolishingController(
         builder, PolishingControllerConfig.from_scenario(scenario),

@@ -106,16 +106,25 @@ class JointServoConfig:
             inertia at the initial configuration (Hz): its stiffness against forces.
         pd_damping_ratio: damping ratio of each joint's PD loop (-).
         gravity_compensation: feed forward the arm's (with sensor and tool) gravity torques.
+        joint_stiffness: a spring in series with each joint's servo (N·m/rad; one value or
+            one per joint; empty = rigid): Sawyer's series-elastic actuators. The servo is
+            calibrated rigid (its bandwidth is the motor loop's); the link then sees the
+            PD's stiffness in series with the spring, damped at pd_damping_ratio. Sawyer's
+            spring constants were not found published: an assumption, swept.
     """
     bandwidth_hz: List[float] = dataclasses.field(default_factory=lambda: list(SERVO_BANDWIDTH_HZ))
     pd_frequency_hz: float = 70.0
     pd_damping_ratio: float = 1.0
     gravity_compensation: bool = True
+    joint_stiffness: List[float] = dataclasses.field(default_factory=list)
 
     def validate(self):
         for name in ("pd_frequency_hz", "pd_damping_ratio"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if any(not k > 0 for k in self.joint_stiffness):
+            raise ValueError(f"joint_stiffness must be positive (N·m/rad), got "
+                             f"{list(self.joint_stiffness)}")
         if len(self.bandwidth_hz) == 0 or any(not f > 0 for f in self.bandwidth_hz):
             raise ValueError(f"bandwidth_hz must be positive (Hz), got {list(self.bandwidth_hz)}")
         return self
@@ -259,9 +268,18 @@ def servo_lag_frequencies(arm_plant: MultibodyPlant, q, config: JointServoConfig
 
 
 def joint_pd_gains(arm_plant: MultibodyPlant, q, config: JointServoConfig):
-    """(kp, kd) per joint at configuration q: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω."""
+    """(kp, kd) per joint at configuration q: kp = M_ii·ω² + b_i·ω, kd = 2ζ·M_ii·ω; with
+    joint_stiffness k_s, kp in series with k_s and kd = 2ζ·√(M_ii·kp) for that kp."""
     M, b = _joint_inertia_and_friction(arm_plant, q)
-    return _pd_gains(M, b, 2 * np.pi * config.pd_frequency_hz, config.pd_damping_ratio)
+    kp, kd = _pd_gains(M, b, 2 * np.pi * config.pd_frequency_hz, config.pd_damping_ratio)
+    if len(config.joint_stiffness):
+        if len(config.joint_stiffness) not in (1, kp.size):
+            raise ValueError(f"station.servo.joint_stiffness has {len(config.joint_stiffness)} "
+                             f"values for {kp.size} joints (give one or {kp.size})")
+        k_s = np.broadcast_to(np.asarray(config.joint_stiffness, dtype=float), kp.shape)
+        kp = kp * k_s / (kp + k_s)
+        kd = 2 * config.pd_damping_ratio * np.sqrt(M * kp)
+    return kp, kd
 
 
 def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
@@ -282,11 +300,13 @@ def _servo_lag_integrator(n, time_step, lag_hz, q_initial):
 
 
 def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
-                         visualization_period: float = 1 / 32):
+                         visualization_period: float = 1 / 32, seed: int = 0):
     """Builds the station Diagram (see the module docstring). Systems are named.
 
     With a `meshcat`, a MeshcatVisualizer publishes the illustration geometry every
-    `visualization_period` seconds of simulated time.
+    `visualization_period` seconds of simulated time. `seed` seeds what the station itself
+    draws at random when it is built (the hand's drift; the sensor's noise is drawn from the
+    Context's random generator).
     """
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
@@ -318,7 +338,7 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
                    servo_lag_frequencies(arm_plant, q_initial, config.servo,
                                          config.plant.time_step))
     _AddWristSensor(builder, plant, config.sensor)
-    _AddPlateSupport(builder, plant, config.plate_support)
+    _AddPlateSupport(builder, plant, config.plate_support, seed)
     builder.ExportOutput(plant.get_state_output_port(arm), "arm_state")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
@@ -377,12 +397,12 @@ def _AddWristSensor(builder, plant, sensor_config: ForceTorqueSensorConfig):
     builder.ExportOutput(sensor.get_output_port(), "wrench_true")
 
 
-def _AddPlateSupport(builder, plant, support_config: PlateSupportConfig):
+def _AddPlateSupport(builder, plant, support_config: PlateSupportConfig, seed: int = 0):
     """The plate's support (PlateSupport) applying its forces to the plate."""
     plate_body = plant.GetBodyByName(PLATE_MODEL)
     support = builder.AddNamedSystem("plate_support", PlateSupport(
         plant, plate_body, plant.GetFrameByName(TCP_FRAME), plate_rest_pose(plant),
-        support_config))
+        support_config, seed))
     builder.Connect(plant.get_body_poses_output_port(), support.GetInputPort("body_poses"))
     builder.Connect(plant.get_state_output_port(plate_body.model_instance()),
                     support.GetInputPort("plate_state"))

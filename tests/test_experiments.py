@@ -54,6 +54,16 @@ def test_fsg_loses_the_sliding_mode_and_contact_when_the_corner_is_lifted(compar
     assert comparison["fsg"]["contact_losses"] > 0
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "Not reproduced: on the table the simulated M5 (relaxed to 2 samples) lowers W_z far "
+    "below the paper's 0.01 (median u_z+ over 0-25 s 0.0013 m/s, W_z 0.0016): "
+    "the simulated robot is calmer than the real one; README, robustness maps, question 2"))
+def test_asg_gain_rests_near_its_designed_value_on_the_table(comparison):
+    """The paper (Section 8.2, Fig. 8): on the table M5's W_z stays around 0.01."""
+    supported = phase(comparison["asg"], "supported")
+    assert 0.005 <= supported["gain"]["median"] / 0.84 <= 0.02
+
+
 def test_asg_figures_reach_the_targets(comparison):
     """ASG over the contact phase: contact 1.0, force RMS <= 1.5 N, tilt RMS <= 1 deg,
     XY RMS <= 2 mm (Section 8 figures to reach; timing figures are reported, not tested)."""

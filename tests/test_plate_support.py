@@ -139,3 +139,57 @@ def test_invalid_support_is_refused():
         PlateSupportConfig(keyframes=[SupportKeyframe(time=2), SupportKeyframe(time=1)]).validate()
     with pytest.raises(ValueError, match="lift"):
         PlateSupportConfig(keyframes=[SupportKeyframe(lift=-0.1)]).validate()
+
+
+def test_hand_drift_is_seeded_band_limited_and_of_the_stated_size():
+    """The held corner's drift: RMS amplitude/√2 over a long window, every component below
+    the band, the same for a seed and different for another."""
+    from drake_polish.systems.plate_support import HandMotion, HandMotionConfig
+    config = HandMotionConfig(drift_amplitude=0.02, drift_bandwidth_hz=0.5)
+    t = np.arange(0.0, 2000.0, 0.05)
+    d = np.array([HandMotion(config, seed=1)(x) for x in t])
+    assert np.sqrt(np.mean(d ** 2)) == pytest.approx(0.02 / np.sqrt(2), rel=0.1)
+    assert HandMotion(config, seed=1)(3.7) == HandMotion(config, seed=1)(3.7)
+    assert HandMotion(config, seed=2)(3.7) != HandMotion(config, seed=1)(3.7)
+    spectrum = np.abs(np.fft.rfft(d)) ** 2
+    f = np.fft.rfftfreq(d.size, 0.05)
+    assert spectrum[f > 0.5].sum() < 0.01 * spectrum.sum()
+    assert not HandMotion(HandMotionConfig(), seed=1).active
+
+
+def test_hand_moves_only_a_lifted_corner(plant):
+    """The support's lift (SupportState.lift) follows lift + drift once lifted (past the
+    20 mm fade-in), and stays 0 on the table."""
+    from drake_polish.systems.plate_support import HandMotion, HandMotionConfig
+    hand = HandMotionConfig(sinusoid_amplitude=0.01, sinusoid_frequency_hz=0.25)
+    lifted = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.1)], hand=hand)
+    on_table = PlateSupportConfig(hand=hand)
+    for t in (1.0, 2.0, 3.0):
+        _, state = _evaluate(plant, _support(plant, lifted), plate_rest_pose(plant), t=t)
+        assert state[7] == pytest.approx(0.1 + HandMotion(hand)(t), abs=1e-12)
+        _, state = _evaluate(plant, _support(plant, on_table), plate_rest_pose(plant), t=t)
+        assert state[7] == 0.0
+
+
+def test_push_slides_the_support_in_its_plane(plant):
+    """A push at 20 mm/s along +y from 1 s to 3 s: the support frame has moved 20 mm at 2 s
+    and 40 mm from 3 s on (SupportState x, y)."""
+    from drake_polish.systems.plate_support import PushConfig
+    config = PlateSupportConfig(push=PushConfig(speed=0.02, direction_deg=90, t0=1.0, t1=3.0))
+    still = PlateSupportConfig()
+    _, rest = _evaluate(plant, _support(plant, still), plate_rest_pose(plant), t=0.0)
+    for t, moved in ((0.5, 0.0), (2.0, 0.02), (5.0, 0.04)):
+        _, state = _evaluate(plant, _support(plant, config), plate_rest_pose(plant), t=t)
+        np.testing.assert_allclose(state[:3] - rest[:3], [0.0, moved, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("change, match", [
+    (dict(hand={"drift_amplitude": -0.01}), "drift_amplitude"),
+    (dict(hand={"drift_bandwidth_hz": 0.0}), "drift_bandwidth_hz"),
+    (dict(push={"speed": 0.01, "t0": 2.0, "t1": 1.0}), "push.t1")])
+def test_bad_hand_and_push_settings_are_refused(change, match):
+    from drake_polish.systems.plate_support import HandMotionConfig, PushConfig
+    config = PlateSupportConfig(hand=HandMotionConfig(**change.get("hand", {})),
+                                push=PushConfig(**change.get("push", {})))
+    with pytest.raises(ValueError, match=match):
+        config.validate()

@@ -336,6 +336,52 @@ def test_bounds_are_off_by_default():
     np.testing.assert_allclose(out[:, 0], [0.0], atol=1e-15)  # |0.1 - 0.1|
 
 
+def test_m5_mu_up_raises_faster_than_it_lowers():
+    """Asymmetric M5: up by Ts·mu_up when φ has not crossed, down by Ts·mu when it has."""
+    cfg = single(law="M5", u_plus=1.0, mu=1.0, mu_up=5.0, relax_samples=1)
+    out, _, _ = run(cfg, [1.0, 1.0, 1.0, -1.0, 1.0], ts=0.1)
+    # k1: 1.0; k2: +0.5 -> 1.5; k3: 2.0; k4: crossed, -0.1 -> 1.9; k5: 1.8
+    np.testing.assert_allclose(out[:, 0], [1.0, 1.5, 2.0, 1.9, 1.8])
+    symmetric, _, _ = run(single(law="M5", u_plus=1.0, mu=1.0, relax_samples=1),
+                          [1.0, 1.0, 1.0], ts=0.1)
+    np.testing.assert_allclose(symmetric[:, 0], [1.0, 1.1, 1.2])
+
+
+def test_eq_settles_at_the_need_over_alpha_when_phi_keeps_crossing():
+    """EQ with φ alternating + + - (a duty that averages the need to w/3): the filtered
+    action tends to w/3, so w settles where w = (w/3)/α + ε·w0 (a filter slow against the
+    3-sample cycle, so that w barely ripples within it)."""
+    cfg = single(law="EQ", u_plus=1.0, eq_time_constant=1.0, eq_alpha=0.5, eq_margin=0.1)
+    phis = [1.0, 1.0, -1.0] * 1000
+    out, _, _ = run(cfg, phis, ts=0.02)
+    tail = out[-300:, 0]
+    # w = (2/3)·w + 0.1  ->  w = 0.3 (the mean over the cycle; ū ripples a little)
+    assert abs(tail.mean() - 0.3) < 0.03
+    assert tail.min() > 0.1 and tail.max() < 0.5
+
+
+def test_eq_grows_when_phi_stops_crossing_and_never_falls_below_its_floor():
+    """EQ: from a low gain, φ of one sign makes ū → w, so w grows by 1/α per time constant
+    (fast); with φ balanced it falls back, never below ε·w0."""
+    cfg = single(law="EQ", u_plus=1.0, eq_time_constant=0.1, eq_alpha=0.5, eq_margin=0.2)
+    out, _, _ = run(cfg, [1.0, -1.0] * 50 + [1.0] * 50, ts=0.02)
+    balanced, one_sided = out[:100, 0], out[100:, 0]
+    assert balanced.min() >= 0.2 - 1e-12
+    assert balanced[-1] < 0.3
+    assert one_sided[-1] > 10 * balanced[-1]
+    assert np.all(np.diff(one_sided) > 0)
+
+
+def test_eq_weights_mode_follows_each_constraint():
+    cfg = SwitchingGainConfig(law="EQ", adapt="weights", u_plus=1.0, weights=[0.01, 1.0, 1.0],
+                              eq_margin=0.25)
+    phis = [[1.0, 1.0, -1.0], [1.0, -1.0, 1.0]] * 100
+    out, gains, _ = run(cfg, phis, ts=0.02, num_constraints=3)
+    assert out[-1, 0] > out[0, 0]          # φz one-sided: W̄z grows
+    assert out[-1, 1] < 0.5                # φα, φβ alternate: their weights settle low
+    np.testing.assert_allclose(gains[-1], out[-1] * 1.0)
+
+
 def test_initial_values_per_law():
     """initial_values() is u⁺(t0) for FSG/M1/M2/M5 and 0 for M3/M4 (both terms vanish)."""
     assert make_gain_law(single(law="FSG", u_plus=0.4), 1).initial_values()[0] == 0.4
@@ -363,6 +409,10 @@ def test_initial_values_per_law():
     (dict(law="M3", adapt="weights", u_plus=0.0, k_int=1.0, psi=0.1, eta=1.0), "u_plus"),
     (dict(law="M5", mu=1.0, relax_samples=0), "relax_samples"),
     (dict(law="M5", mu=1.0, relax_samples=1.5), "relax_samples"),
+    (dict(law="M5", mu=1.0, mu_up=0.0), "mu_up"),
+    (dict(law="EQ", eq_alpha=1.0), "eq_alpha"),
+    (dict(law="EQ", eq_time_constant=0.0), "eq_time_constant"),
+    (dict(law="EQ", eq_margin=-0.1), "eq_margin"),
     (dict(law="M7"), "M7"),
     (dict(law="FSG", adapt="both"), "adapt"),
     (dict(law="FSG", weights=[0.01, -1.0, 1.0]), "weights"),
@@ -395,6 +445,7 @@ def test_validate_accepts_what_each_law_needs():
         "M3": dict(k_int=1.0, psi=0.1, eta=1.0, u_plus=0.0),
         "M4": dict(k_int=1.0, psi=0.1, eta=1.0, u_plus=0.0),
         "M5": dict(mu=0.02, relax_samples=2),
+        "EQ": dict(),
     }
     for law, kwargs in good.items():
         cfg = SwitchingGainConfig(law=law, **kwargs)

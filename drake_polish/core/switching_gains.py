@@ -24,7 +24,7 @@ from typing import List, Optional
 
 import numpy as np
 
-GAIN_LAWS = ("FSG", "M1", "M2", "M3", "M4", "M5")
+GAIN_LAWS = ("FSG", "M1", "M2", "M3", "M4", "M5", "EQ")
 ADAPT_MODES = ("gain", "weights")
 
 
@@ -42,11 +42,26 @@ class SwitchingGainConfig:
         k_int: K_int, adaptation speed of M1-M4 (gain per unit of ∫‖φ‖dt).
         psi: ψ of M2-M4, in units of φ (below the chattering band Δφ).
         eta: η of M3-M4 (gain units).
-        mu: μ of M5 (gain units per second).
+        mu: μ of M5 (gain units per second): its rate both ways, or only down if mu_up
+            is set.
+        mu_up: M5's rate up, when φ has not crossed (gain units per second); None = mu.
+            An asymmetric M5 (mu_up > mu) recovers fast from a gain it lowered in calm.
         relax_samples: n of relaxed M5: the gain goes down when φ changed sign at least once
             in the last n sample transitions, up when it changed sign in none; n = 1 is eq.
             (17) exactly. Section 8.1 uses 2.
+        eq_time_constant: EQ's filter of the switching action (s): longer than the
+            switching period (a few samples), shorter than the disturbance.
+        eq_alpha: EQ keeps the gain at |ū_eq|/α, 1/α times the equivalent control (-),
+            0 < α < 1.
+        eq_margin: EQ's floor, as a fraction of the initial value (-).
         lower_bound, upper_bound: optional clamps of the adapted values (off by default).
+
+    EQ is not the paper's: the equivalent-control adaptation of Utkin and Poznyak (2013,
+    Automatica 49:39). The switching action w·sign(φ), low-passed, is the equivalent
+    control ū_eq the sliding mode needs; the gain is held at w = |ū_eq|/α + ε. When φ keeps
+    crossing, ū_eq is the need (a surface giving way at v needs v) and w settles at 1/α of
+    it; when φ stops crossing, ū_eq → w and w grows by 1/α per filter time constant. So the
+    gain neither collapses in calm (M5's failure on a hand-held plate) nor stays high.
     """
     law: str = "FSG"
     adapt: str = "gain"
@@ -56,7 +71,11 @@ class SwitchingGainConfig:
     psi: float = 0.0
     eta: float = 0.0
     mu: float = 0.0
+    mu_up: Optional[float] = None
     relax_samples: int = 1
+    eq_time_constant: float = 0.1
+    eq_alpha: float = 0.5
+    eq_margin: float = 0.25
     lower_bound: Optional[float] = None
     upper_bound: Optional[float] = None
 
@@ -75,7 +94,7 @@ class SwitchingGainConfig:
             raise ValueError(f"weights must be non-negative numbers, got {list(self.weights)}")
         if not any(w > 0 for w in self.weights):
             raise ValueError(f"at least one weight must be positive, got {list(self.weights)}")
-        if self.law in ("FSG", "M1", "M2", "M5") or self.adapt == "weights":
+        if self.law in ("FSG", "M1", "M2", "M5", "EQ") or self.adapt == "weights":
             need_positive("u_plus")
         if self.law in ("M1", "M2", "M3", "M4"):
             need_positive("k_int")
@@ -85,9 +104,20 @@ class SwitchingGainConfig:
             need_positive("eta")
         if self.law == "M5":
             need_positive("mu")
+            if self.mu_up is not None and not self.mu_up > 0:
+                raise ValueError(f"switching gain law M5 needs mu_up > 0 (or unset), got "
+                                 f"{self.mu_up}")
             if int(self.relax_samples) != self.relax_samples or self.relax_samples < 1:
                 raise ValueError(
                     f"relax_samples must be a whole number >= 1, got {self.relax_samples}")
+        if self.law == "EQ":
+            need_positive("eq_time_constant")
+            if not 0 < self.eq_alpha < 1:
+                raise ValueError(f"switching gain law EQ needs 0 < eq_alpha < 1, got "
+                                 f"{self.eq_alpha}")
+            if not self.eq_margin >= 0:
+                raise ValueError(f"switching gain law EQ needs eq_margin >= 0, got "
+                                 f"{self.eq_margin}")
         if (self.lower_bound is not None and self.upper_bound is not None
                 and self.lower_bound > self.upper_bound):
             raise ValueError(f"lower_bound {self.lower_bound} exceeds upper_bound "
@@ -267,10 +297,36 @@ class M5(SwitchingGainLaw):
             d = [-1.0 if all(crossed) else (1.0 if any(same) else 0.0)]
         else:
             d = [-1.0 if crossed[i] else (1.0 if same[i] else 0.0) for i in range(m)]
-        step = ts * self.config.mu
-        w = self._bound(np.array([abs(w_prev[i] + step * d[i]) for i in range(c)]))
+        down = ts * self.config.mu
+        up = ts * (self.config.mu if self.config.mu_up is None else self.config.mu_up)
+        w = self._bound(np.array([abs(w_prev[i] + (up if d[i] > 0 else down) * d[i])
+                                  for i in range(c)]))
         history = [v for row in signs[:-1] for v in row]
         return np.array(w.tolist() + history), w
+
+
+class EquivalentControlGain(SwitchingGainLaw):
+    """EQ (see SwitchingGainConfig): w(k) = |ū(k)|/α + ε, ū the first-order low pass (time
+    constant τ) of the switching action w(k-1)·sign(φ(k)) per channel; ε = eq_margin·w0.
+
+    With one channel (adapt = "gain") each constraint's action w·sign(φ_i) is filtered and
+    the channel follows the most demanding constraint, max_i |ū_i|.
+
+    State: [w(k-1) (channels), ū (constraints)].
+    """
+
+    def _initial(self, w0):
+        return np.concatenate([w0, np.zeros(self.num_constraints)])
+
+    def _step(self, state, phi, ts):
+        c, m = self.num_channels, self.num_constraints
+        w_prev, u_bar = state[:c], state[c:]
+        weight = ts / (self.config.eq_time_constant + ts)
+        w_per_constraint = w_prev if c == m else np.full(m, w_prev[0])
+        u_bar = u_bar + weight * (w_per_constraint * np.sign(phi) - u_bar)
+        need = np.abs(u_bar) if c == m else np.array([np.max(np.abs(u_bar))])
+        w = self._bound(need / self.config.eq_alpha + self.config.eq_margin * self._w0)
+        return np.concatenate([w, u_bar]), w
 
 
 def _sign(v: float) -> float:
@@ -280,6 +336,7 @@ def _sign(v: float) -> float:
 
 _LAW_CLASSES = {
     "FSG": FixedSwitchingGain, "M1": M1, "M2": M2, "M3": M3, "M4": M4, "M5": M5,
+    "EQ": EquivalentControlGain,
 }
 
 

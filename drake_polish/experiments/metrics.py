@@ -97,7 +97,7 @@ def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True) -> Dict[str, fl
         result["accel_z_rms"] = float(np.sqrt(np.mean(log["level1_acceleration"][0, mask] ** 2)))
     if sliding_mode:
         result["gain"] = {"min": float(gain_z.min()), "max": float(gain_z.max()),
-                          "final": float(gain_z[-1])}
+                          "median": float(np.median(gain_z)), "final": float(gain_z[-1])}
     return result
 
 

@@ -46,7 +46,7 @@ import yaml
 
 from drake_polish.errors import OutputExistsError, ScenarioError
 
-SWEEP_KEYS = ("kind", "name", "description", "base", "overrides", "axes")
+SWEEP_KEYS = ("kind", "name", "description", "base", "overrides", "axes", "map")
 # One thread per worker, and no BLAS/OpenMP threads of their own: each run is one core.
 SINGLE_THREAD_ENVIRONMENT = {name: "1" for name in (
     "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
@@ -98,6 +98,7 @@ class Sweep:
     base_data: dict
     overrides: dict
     axes: List[Axis]
+    map: Optional[Any] = None   # experiments.maps.MapSpec: what DIR/map.md reports
 
     def runs(self, duration: Optional[float] = None) -> List[SweepRun]:
         """Every combination of every axis' entries (the first axis varies slowest)."""
@@ -125,6 +126,7 @@ class Sweep:
                 "source": self.source, "base": self.base, "overrides": self.overrides,
                 "axes": {a.name: ({"path": a.path, "values": a.values} if a.kind == "values"
                                   else dict(zip(a.labels, a.settings))) for a in self.axes},
+                "map": dataclasses.asdict(self.map) if self.map is not None else None,
                 "runs": [{"run": r.name, "axes": r.axes, "hash": r.hash} for r in runs]}
 
 
@@ -200,8 +202,24 @@ def load_sweep(path: Path) -> Sweep:
     if not isinstance(axes_data, dict) or not axes_data:
         fail("axes", axes_data, "should be a mapping of at least one axis")
     axes = [_axis(name_, spec, fail) for name_, spec in axes_data.items()]
+    from drake_polish.experiments.maps import map_spec
+    spec = map_spec(raw.get("map"), source, [a.name for a in axes])
     return Sweep(source, name, str(raw.get("description", "")), str(base_path), base_data,
-                 overrides, axes)
+                 overrides, axes, spec)
+
+
+def axes_from_resolved(resolved: dict) -> List[Axis]:
+    """The axes of a DIR/sweep.yaml (labels as the sweep made them)."""
+    axes = []
+    for name, spec in (resolved.get("axes") or {}).items():
+        if isinstance(spec, dict) and set(spec) == {"path", "values"}:
+            values = list(spec["values"])
+            axes.append(Axis(name, "values", [_label(v) for v in values], values,
+                             [set_path(spec["path"], v) for v in values], spec["path"]))
+        else:
+            axes.append(Axis(name, "variants", [str(v) for v in spec], [str(v) for v in spec],
+                             list(spec.values())))
+    return axes
 
 
 def _axis(name, spec, fail) -> Axis:
@@ -669,3 +687,6 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
 def _write_summary(sweep, out_dir, rows):
     (out_dir / "summary.md").write_text(summary_table(sweep, rows))
     write_plots(sweep, rows, out_dir / "plots")
+    if sweep.map is not None and rows:
+        from drake_polish.experiments.maps import write_map
+        write_map(sweep.map, sweep.axes, rows, out_dir, sweep.name, sweep.description)

@@ -79,6 +79,100 @@ class SupportKeyframe:
 
 
 @dataclasses.dataclass
+class HandMotionConfig:
+    """How the hand holding the corner moves while it holds it (added to the lift, m).
+
+    A person holding a half-kilogram sheet at arm's length does not hold still: the slow
+    drift of a held hand is where nearly all the power of its motion lies (98.9 % below
+    2 Hz, Riviere et al. 1997); physiological tremor (6-12 Hz, 0.05-0.2 mm) is two orders
+    smaller. No figure for tens of seconds of holding such a sheet was found
+    (../shared/facts/human_hand.md): the drift's size is an assumption, to be swept.
+
+    Attributes:
+        drift_amplitude: the seeded, band-limited random vertical motion of the held corner,
+            scaled like a sinusoid of this amplitude (RMS = amplitude/√2) (m). It is a sum of
+            `components` sinusoids of random phase at frequencies spread over
+            (0, drift_bandwidth_hz]; its peaks reach about 1.5-2 amplitudes.
+        drift_bandwidth_hz: the drift's band (Hz).
+        sinusoid_amplitude: a plain sinusoidal vertical motion of the held corner (m).
+        sinusoid_frequency_hz: its frequency (Hz).
+        components: how many sinusoids make the random drift (-).
+    """
+    drift_amplitude: float = 0.0
+    drift_bandwidth_hz: float = 0.5
+    sinusoid_amplitude: float = 0.0
+    sinusoid_frequency_hz: float = 0.2
+    components: int = 16
+
+    def validate(self):
+        for name in ("drift_amplitude", "sinusoid_amplitude"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"plate support: hand.{name} must be >= 0 m, got "
+                                 f"{getattr(self, name)}")
+        for name in ("drift_bandwidth_hz", "sinusoid_frequency_hz"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"plate support: hand.{name} must be > 0 Hz, got "
+                                 f"{getattr(self, name)}")
+        if not self.components >= 1:
+            raise ValueError(f"plate support: hand.components must be >= 1, got "
+                             f"{self.components}")
+        return self
+
+
+class HandMotion:
+    """The held corner's vertical motion d(t) (m) of a HandMotionConfig and a seed."""
+
+    def __init__(self, config: HandMotionConfig, seed: int = 0):
+        rng = np.random.default_rng([int(seed), 0x4A4E44])  # its own stream per seed
+        n = int(config.components)
+        # Frequencies spread over the band (one per sub-band, placed at random in it).
+        frequencies = (np.arange(n) + rng.uniform(0.0, 1.0, n)) * config.drift_bandwidth_hz / n
+        phases = rng.uniform(0.0, 2 * np.pi, n)
+        a = config.drift_amplitude / math.sqrt(n)  # RMS of the sum = amplitude/√2
+        self._terms = [(a, 2 * math.pi * float(f), float(ph))
+                       for f, ph in zip(frequencies, phases)] if a > 0 else []
+        if config.sinusoid_amplitude > 0:
+            self._terms.append((config.sinusoid_amplitude,
+                                2 * math.pi * config.sinusoid_frequency_hz, 0.0))
+        self.active = bool(self._terms)
+
+    def __call__(self, t: float) -> float:
+        return sum(a * math.sin(w * t + ph) for a, w, ph in self._terms)
+
+
+@dataclasses.dataclass
+class PushConfig:
+    """An operator pushing the plate in its plane at a constant speed from t0 to t1: the
+    support frame (and so the fixtured plate) slides by speed·(t - t0) meanwhile.
+
+    Attributes:
+        speed: m/s (0 = no push). A hand slides an object at up to hundreds of mm/s
+            (self-selected peak speeds moving a glass: 660-720 mm/s); no figure was found
+            for pushing a sheet under a tool: swept.
+        direction_deg: in the table plane, from the rest frame's x axis (deg).
+        t0, t1: when the push starts and stops (s).
+    """
+    speed: float = 0.0
+    direction_deg: float = 0.0
+    t0: float = 0.0
+    t1: float = 0.0
+
+    def validate(self):
+        if not self.speed >= 0:
+            raise ValueError(f"plate support: push.speed must be >= 0 m/s, got {self.speed}")
+        if self.speed > 0 and not self.t1 > self.t0:
+            raise ValueError(f"plate support: push.t1 must come after push.t0, got "
+                             f"{self.t0} and {self.t1}")
+        return self
+
+    def offset(self, t: float):
+        """The push's displacement (m) in the rest frame at time t."""
+        travel = self.speed * min(max(t - self.t0, 0.0), self.t1 - self.t0)
+        a = math.radians(self.direction_deg)
+        return (travel * math.cos(a), travel * math.sin(a), 0.0)
+
+
+@dataclasses.dataclass
 class PlateSupportConfig:
     """Parameters of the plate's support. Defaults: a 400x400x3 mm polycarbonate sheet.
 
@@ -99,6 +193,8 @@ class PlateSupportConfig:
         half_size: half the side of the plate (m); the tool point is clamped to the plate.
         pivot: the point the support rotates about, in its rest frame (m).
         keyframes: the support over time (at least one).
+        hand: the held corner's own motion while it is lifted (HandMotionConfig).
+        push: an operator pushing the plate in its plane (PushConfig).
     """
     table_stiffness: float = 5.0e3
     damping_ratio: float = 0.3
@@ -113,8 +209,12 @@ class PlateSupportConfig:
     pivot: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     keyframes: List[SupportKeyframe] = dataclasses.field(
         default_factory=lambda: [SupportKeyframe()])
+    hand: HandMotionConfig = dataclasses.field(default_factory=HandMotionConfig)
+    push: PushConfig = dataclasses.field(default_factory=PushConfig)
 
     def validate(self):
+        self.hand.validate()
+        self.push.validate()
         for name in ("table_stiffness", "rotational_length", "inplane_stiffness",
                      "yaw_stiffness", "sheet_bending_stiffness", "free_span",
                      "hand_stiffness", "half_size"):
@@ -251,9 +351,12 @@ class PlateSupport(LeafSystem):
     """Holds the plate: the table and a hand at one corner (see the module docstring)."""
 
     def __init__(self, plant, plate_body, tcp_frame, X_W_rest: RigidTransform,
-                 config=PlateSupportConfig()):
+                 config=PlateSupportConfig(), seed: int = 0):
+        """seed: of the hand's random drift (the scenario's seed)."""
         super().__init__()
         self._config = config.validate()
+        self._hand = HandMotion(config.hand, seed)
+        self._push = config.push if config.push.speed > 0 else None
         self._plate_index = plate_body.index()
         self._tool_index = tcp_frame.body().index()
         self._p_ToolTcp = tcp_frame.GetFixedPoseInBodyFrame().translation()
@@ -314,9 +417,18 @@ class PlateSupport(LeafSystem):
     def _support_at(self, t: float):
         """(pose of S as support_pose gives it, stiffness scale, lift) at time t."""
         row, still = self._schedule.at(t)
-        pose = (self._keyframe_poses[still] if still is not None else
-                self._compute_support_pose(np.array(row[:3]), np.array(row[3:6])))
-        return pose, row[6], row[7]
+        if self._push is not None and t > self._push.t0:
+            offset = np.array(row[:3]) + self._push.offset(t)
+            pose = self._compute_support_pose(offset, np.array(row[3:6]))
+        else:
+            pose = (self._keyframe_poses[still] if still is not None else
+                    self._compute_support_pose(np.array(row[:3]), np.array(row[3:6])))
+        lift = row[7]
+        if self._hand.active and lift > 0:
+            # The hand moves the corner it holds; faded in over the first 20 mm of the lift
+            # so that picking the sheet up does not start with a jump.
+            lift = max(0.0, lift + min(1.0, lift / 0.02) * self._hand(t))
+        return pose, row[6], lift
 
     def _compute_support_pose(self, offset, rpy):
         pivot = np.asarray(self._config.pivot, dtype=float)
