@@ -163,3 +163,28 @@ def test_with_the_corner_lifted_the_sliding_mode_holds_the_force_better(comparis
     assert max(lifted["fsg"], lifted["asg"]) < min(lifted[b] for b in baselines)
     assert lifted["admittance"] > 2.0 and lifted["impedance"] > 2.0
     assert lifted["pi"] < 1.0
+
+
+def test_a_lift_at_14_s_throws_fsg_out_of_the_sliding_mode_and_m5_holds_the_force(
+        tmp_path_factory):
+    """hand_held (no drift): the corner rises 0.1 m over 14-15 s. FSG's fixed authority is
+    too little for the sheet giving way under the tool: over 14-19 s its force error
+    reaches 6.3-12.7 N in seeds 1-3 (φz crossing in 38-44 % of the samples), while M5
+    raises u_z⁺ and stays within 2.9 N (README, robustness maps, question 1). Seed 1."""
+    import dataclasses
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / "hand_held.yaml")
+    worst = {}
+    for law in ("FSG", "M5"):
+        gain = dataclasses.replace(scenario.controller.switching_gain, law=law)
+        controller = dataclasses.replace(scenario.controller, switching_gain=gain)
+        out = tmp_path_factory.mktemp("hand_held") / law
+        metrics = run_polishing_scenario(dataclasses.replace(scenario, controller=controller),
+                                         out, duration=19.0, recording=False,
+                                         progress_stream=None)
+        assert metrics["status"] == "completed" and metrics["contact_losses"] == 0, law
+        log = np.load(out / "log.npz")
+        window = (log["time"] >= 14.0) & (log["time"] <= 19.0)
+        fz_ref = scenario.controller.level1.fz_ref
+        worst[law] = np.max(np.abs(log["wrench"][2, window] - fz_ref))
+    assert worst["FSG"] > 5.0 and worst["M5"] < 4.0, worst
+    assert worst["FSG"] > 2.0 * worst["M5"], worst

@@ -41,6 +41,16 @@ def test_held_up_to_is_the_largest_value_below_the_first_loss_in_any_seed():
     assert table["C"]["held_up_to"] is None and table["C"]["first_lost"] == "0"
 
 
+def test_the_first_value_is_called_at_rest_only_when_it_is_no_disturbance():
+    from drake_polish.experiments.maps import disturbance_markdown
+    rows = [row("A", a, 1) for a in (0.1, 0.2)]
+    spec = MapSpec(kind="disturbance", axis="drift_m", phase="held")
+    table = disturbance_table(spec, rows, ["law"], ["0.1", "0.2"])
+    text = disturbance_markdown(spec, table, "t", "d", first_value="0.1")
+    assert "force RMS at drift_m = 0.1 (N)" in text and "at rest" not in text
+    assert "force RMS at rest (N)" in disturbance_markdown(spec, table, "t", "d", "0")
+
+
 def test_unmodeled_table_flags_the_papers_regions():
     """(a) the ASG's resting weight (u_z⁺ median / u⁺) in the band, (b) FSG's lifted sliding
     fraction below one half, per configuration."""
@@ -67,8 +77,8 @@ def test_bad_map_sections_name_the_key(data, key):
     assert info.value.key == key
 
 
-MAP_SWEEPS = ["hand_disturbance", "hand_disturbance_baselines", "asg_variants",
-              "unmodeled_dynamics"]
+MAP_SWEEPS = ["hand_disturbance", "hand_disturbance_baselines", "hand_disturbance_late_lift",
+              "hand_drift_band", "asg_variants", "unmodeled_dynamics"]
 
 
 def _reduced(sweep):

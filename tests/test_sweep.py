@@ -240,6 +240,32 @@ def test_shipped_sweep_loads_and_checks():
     assert len(runs) == 6
 
 
+@pytest.mark.parametrize("name, count", [
+    ("law_by_seed", 6), ("force_laws_dynamic", 5), ("force_laws_reorientation", 5),
+    ("force_laws_faults_ride_through", 5), ("hand_disturbance", 75),
+    ("hand_disturbance_baselines", 45), ("hand_disturbance_late_lift", 24),
+    ("hand_drift_band", 27),
+    ("asg_variants", 75), ("unmodeled_dynamics", 72), ("lift_rate", 9),
+    ("operator_push", 12)])
+def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
+    """Every sweep in diagrams/sweeps/ resolves to its grid and each run is a valid
+    scenario (nothing is simulated)."""
+    from drake_polish.experiments.scenarios import packaged_scenarios_dir
+    sweep = load_sweep(packaged_scenarios_dir() / "sweeps" / f"{name}.yaml")
+    runs = sweep.runs()
+    sweep_module.check_runs(sweep, runs)
+    assert len(runs) == count
+
+
+def test_every_sweep_file_is_in_the_list_above():
+    from drake_polish.experiments.scenarios import packaged_scenarios_dir
+    names = {p.stem for p in (packaged_scenarios_dir() / "sweeps").glob("*.yaml")}
+    assert names == {"law_by_seed", "force_laws_dynamic", "force_laws_reorientation",
+                     "force_laws_faults_ride_through", "hand_disturbance",
+                     "hand_disturbance_baselines", "hand_disturbance_late_lift",
+                     "hand_drift_band", "asg_variants", "unmodeled_dynamics", "lift_rate", "operator_push"}
+
+
 def test_ctrl_c_keeps_finished_runs_and_resume_continues(tmp_path):
     """SIGINT to `drake-polish sweep` while it runs: exit 130, every finished run kept
     (folder and row), and --resume runs only the rest."""

@@ -10,8 +10,11 @@
 # W_z (0.01) in 10 s. M4's psi is in the units of phi, and one psi cannot suit phi_z (N)
 # and phi_alpha (N m) per weight (the torque rows then lose their gain and the tool tips
 # over), so M4 adapts the scalar u+ (eq. 16 as written): K_int so that |phi| = 1 N doubles
-# u+ (0.84) in 10 s, psi = 0.5 N (phi_z's chattering band on the table), eta = K_int
-# (|phi| = 2 N then gives u+ = 0.54); it starts from u+ = 0, as eq. (16) does.
+# u+ (0.84) in 10 s, psi = 0.5 N (phi_z's chattering band on the table), and eta so that
+# eta*(e^|phi| - 1) reaches u+ = 0.84 only when |phi| = |Fz,ref| = 15 N (the contact lost):
+# eta = 0.84/(e^15 - 1) = 2.6e-7. (phi is in newtons here, in Section 5's motor in rad/s;
+# with eta = K_int the 4 N of phi just after engagement gave u+ = 5 and the gain ran away
+# to 1e15 within 0.2 s in every run.) It starts from u+ = 0, as eq. (16) does.
 kind: sweep
 name: hand_disturbance
 description: >-
@@ -22,7 +25,7 @@ axes:
   law:
     FSG: {controller: {switching_gain: {law: FSG}}}
     M1: {controller: {switching_gain: {law: M1, adapt: weights, k_int: 0.001}}}
-    M4: {controller: {switching_gain: {law: M4, adapt: gain, k_int: 0.084, psi: 0.5, eta: 0.084}}}
+    M4: {controller: {switching_gain: {law: M4, adapt: gain, k_int: 0.084, psi: 0.5, eta: 2.6e-7}}}
     M5: {controller: {switching_gain: {law: M5, adapt: weights, mu: 0.02, relax_samples: 2}}}
     M5 floor: {controller: {switching_gain: {law: M5, adapt: weights, mu: 0.02, relax_samples: 2, lower_bound: 0.005}}}
   drift_m: {path: station.plate_support.hand.drift_amplitude, values: [0.0, 0.01, 0.02, 0.03, 0.04]}

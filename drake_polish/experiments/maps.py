@@ -200,15 +200,21 @@ def _label(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def disturbance_markdown(spec, table, title, description) -> str:
+def disturbance_markdown(spec, table, title, description, first_value="0") -> str:
     phase = f" over the {spec.phase!r} phase" if spec.phase else ""
+    # "At rest" only when the axis starts from no disturbance; otherwise name the value.
+    try:
+        at_rest = float(first_value) == 0.0
+    except ValueError:
+        at_rest = False
+    rest = "at rest" if at_rest else f"at {spec.axis} = {first_value}"
     lines = [f"# {title}: disturbance map", "", description, "",
              f"Held up to: the largest `{spec.axis}` up to which every run in every seed "
              f"completed (the supervisor did not stop it) without a contact loss. Force "
-             f"errors{phase}: at rest (the first value, mean over seeds) and at the largest "
+             f"errors{phase}: {rest} (the first value, mean over seeds) and at the largest "
              f"value held (worst seed).", "",
-             "| law | held up to | first failed (seeds: how) | force RMS at rest (N) | "
-             "sliding at rest | force RMS there, worst (N) | force max there, worst (N) | "
+             f"| law | held up to | first failed (seeds: how) | force RMS {rest} (N) | "
+             f"sliding {rest} | force RMS there, worst (N) | force max there, worst (N) | "
              "sliding there |", "|---|---|---|---|---|---|---|---|"]
     for t in table:
         lost = (f"{t['first_lost']} ({t['seeds_lost_at_first_lost']}/{t['runs_per_value']}: "
@@ -356,7 +362,8 @@ def write_map(spec: MapSpec, axes, rows: List[dict], out_dir: Path, title: str,
         amplitude_axis = next(a for a in others if a.name == spec.axis)
         law_axes = [a.name for a in others if a.name != spec.axis]
         table = disturbance_table(spec, rows, law_axes, amplitude_axis.labels)
-        text = disturbance_markdown(spec, table, title, description)
+        text = disturbance_markdown(spec, table, title, description,
+                                    first_value=amplitude_axis.labels[0])
         figure = plot_disturbance(spec, rows, law_axes, amplitude_axis.labels,
                                   out_dir / "plots" / "map.png", title)
     else:
