@@ -188,3 +188,71 @@ def test_a_lift_at_14_s_throws_fsg_out_of_the_sliding_mode_and_m5_holds_the_forc
         worst[law] = np.max(np.abs(log["wrench"][2, window] - fz_ref))
     assert worst["FSG"] > 5.0 and worst["M5"] < 4.0, worst
     assert worst["FSG"] > 2.0 * worst["M5"], worst
+
+
+def _touch_to_end(log):
+    """(contact kept from the first true contact to the end, tilt at the end of the run)."""
+    truth = GroundTruthView(log["truth"])
+    contact = truth.contact > 0
+    first = int(np.argmax(contact))
+    return bool(contact.any() and contact[first:].all()), truth
+
+
+@pytest.mark.parametrize("rpy", [(15.0, 0.0), (-15.0, 0.0), (0.0, 15.0), (0.0, -15.0),
+                                 (10.6, -10.6), (-10.6, 10.6)])
+def test_a_plate_tilted_15_deg_at_the_start_is_engaged_without_losing_contact(
+        rpy, tmp_path_factory):
+    """tilted_start.yaml with the plate tilted 15 deg in six directions (10 s): the tool
+    lands on an edge, the approach turns it flat under a light press, and Level 1 engages;
+    the contact is kept from the first touch on, the sensor's torque range is never
+    exceeded (the run completes), and once engaged the tool stays within 1 deg of the
+    plate's normal."""
+    import dataclasses
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / "tilted_start.yaml")
+    keyframe = dataclasses.replace(scenario.station.plate_support.keyframes[0],
+                                   rpy_deg=[rpy[0], rpy[1], 0.0])
+    support = dataclasses.replace(scenario.station.plate_support, keyframes=[keyframe])
+    scenario = dataclasses.replace(scenario, station=dataclasses.replace(
+        scenario.station, plate_support=support), phases=[])
+    out = tmp_path_factory.mktemp("tilted") / "run"
+    metrics = run_polishing_scenario(scenario, out, duration=10.0, recording=False,
+                                     progress_stream=None)
+    assert metrics["status"] == "completed", metrics["reason"]
+    assert metrics["t_engaged"] is not None and metrics["t_engaged"] < 8.0
+    log = np.load(out / "log.npz")
+    kept, truth = _touch_to_end(log)
+    assert kept
+    assert metrics["contact_losses"] == 0 and metrics["reengagements"] == 0
+    assert metrics["tilt_max_deg"] < 1.0
+    assert np.max(truth.tilt_deg[:5]) > 14.0  # it did start tilted
+
+
+def test_a_contact_lost_is_regained_and_counted(tmp_path_factory):
+    """contact_regained.yaml: the plate drops 8 mm at 10 s; Level 1 disengages, the approach
+    brings the tool down again and re-engages within the supervisor's 3 s; after it the
+    force and the tilt are as before the drop (within 0.3 N RMS and 0.3 deg)."""
+    metrics = run("contact_regained", tmp_path_factory)
+    assert metrics["status"] == "completed", metrics["reason"]
+    assert metrics["reengagements"] == 1
+    assert 10.0 < metrics["reengagement_times"][0] < 13.0
+    assert metrics["contact_fraction"] < 0.97  # the time off contact counts against it
+    before, after = phase(metrics, "before the drop"), phase(metrics, "after the re-engagement")
+    assert after["contact_fraction"] == 1.0 and after["contact_losses"] == 0
+    assert after["force_rms_error_N"] < before["force_rms_error_N"] + 0.3
+    assert after["tilt_max_deg"] < before["tilt_max_deg"] + 0.3
+
+
+def test_without_reengagement_the_same_drop_stops_the_robot(tmp_path_factory):
+    """level1.reengage = False (engaged for good at the first press): the drop leaves the
+    sliding mode pushing into nothing, and the supervisor stops the robot 0.5 s later."""
+    import dataclasses
+    scenario = load_polishing_scenario(packaged_scenarios_dir() / "contact_regained.yaml")
+    level1 = dataclasses.replace(scenario.controller.level1, reengage=False)
+    scenario = dataclasses.replace(scenario, controller=dataclasses.replace(
+        scenario.controller, level1=level1))
+    out = tmp_path_factory.mktemp("no_reengage") / "run"
+    metrics = run_polishing_scenario(scenario, out, duration=12.0, recording=False,
+                                     progress_stream=None)
+    assert metrics["status"] == "aborted"
+    assert "contact lost after engagement" in metrics["reason"]
+    assert 10.4 < metrics["t_abort"] < 11.0

@@ -159,3 +159,31 @@ def test_rotation_step_and_vector_round_trip():
     np.testing.assert_allclose(rotation_vector(R), omega, atol=1e-12)
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     np.testing.assert_array_equal(rotation_vector(np.eye(3)), 0.0)
+
+
+def test_align_presses_lightly_and_turns_the_face_toward_the_torque():
+    """align_acceleration with s = -1 (minus_s = +1): no press yet moves the tool in (+z) at
+    g_F·e bounded by max_speed; an over-press backs off; ω_des follows +Fα, +Fβ over |Fz|
+    (the centre of pressure's offset), bounded by max_rate; damped by the approach gain."""
+    from drake_polish.core.force_laws import align_acceleration
+    twist = np.zeros(3)
+    # Fz = -1 N against the light press -4.5 N: e = 3.5 N, v = 1e-3·3.5 = 3.5 mm/s;
+    # Fα = 0.02 N m: offset 20 mm, ω = 4·0.02 = 0.08 rad/s; Fβ = -0.05: clipped to -0.15.
+    a = align_acceleration(twist, np.array([0, 0, -1.0, 0.02, -0.05, 0]), -4.5, 1.0, 1e-3,
+                           4.0, 0.005, 0.15, 5.0)
+    np.testing.assert_allclose(a, [5 * 0.0035, 5 * 0.08, 5 * -0.15], rtol=1e-12)
+    # An over-press (Fz = -20 N) backs off at the speed bound.
+    a = align_acceleration(twist, np.array([0, 0, -20.0, 0, 0, 0]), -4.5, 1.0, 1e-3,
+                           4.0, 0.005, 0.15, 5.0)
+    np.testing.assert_allclose(a, [-5 * 0.005, 0, 0], atol=1e-15)
+    # The measured twist is damped toward the desired one.
+    a = align_acceleration(np.array([0.001, 0.1, 0.0]), np.array([0, 0, -4.5, 0, 0, 0]),
+                           -4.5, 1.0, 1e-3, 4.0, 0.005, 0.15, 5.0)
+    np.testing.assert_allclose(a, [-0.005, -0.5, 0.0], atol=1e-15)
+
+
+def test_aligned_is_within_the_torque_tolerance_and_always_with_zero():
+    from drake_polish.core.force_laws import aligned
+    assert aligned(np.array([0, 0, -15, 0.05, -0.05, 0.3]), 0.05)
+    assert not aligned(np.array([0, 0, -15, 0.051, 0, 0]), 0.05)
+    assert aligned(np.array([0, 0, -15, 1.0, 1.0, 0]), 0.0)

@@ -38,7 +38,8 @@ def test_results_folder_holds_every_output(short_asg_run):
     on_disk = json.loads((out / "metrics.json").read_text())
     for key in METRIC_KEYS:
         assert key in on_disk, key
-    assert set(on_disk["gain"]) == {"min", "max", "final"}
+    assert set(on_disk["gain"]) == {"min", "max", "median", "final"}
+    assert on_disk["reengagements"] == 0 and on_disk["reengagement_times"] == []
     for key in METRIC_KEYS[:8]:
         assert key in on_disk["phases"][0], key
     for name in ("constraints", "force", "pose", "path"):

@@ -199,3 +199,82 @@ def test_invalid_config_raises(changes):
     config = dataclasses.replace(SlidingModeForceTaskConfig(), **changes)
     with pytest.raises(ValueError):
         SlidingModeForceTask(config, N)
+
+
+def test_a_tilted_touch_aligns_instead_of_engaging():
+    """A press with a tilting torque beyond align_torque_tolerance does not engage: the rows
+    carry align_acceleration (a light press, the face turned toward the torque) instead."""
+    from drake_polish.core.force_laws import align_acceleration
+    system, context = make()  # tolerance 0.05 N m, light press 0.3·Fz,ref = -4.5 N
+    Jn = np.eye(6, N)
+    qdot = np.array([0.0, 0.0, 0.001, 0.01, 0.0, 0.0, 0.0])
+    wrench = [0, 0, -15.0, 0.12, -0.02, 0]
+    fix(system, context, wrench=wrench, Jn=Jn, qdot=qdot)
+    assert out(system, context, "engaged")[0] == 0.0
+    cfg = system.config
+    expected = np.array(cfg.kc) * align_acceleration(
+        [0.001, 0.01, 0.0], np.array(wrench, float), -4.5, 1.0, 2.0 / 4.5e3,
+        cfg.align_tilt_gain, cfg.approach_speed, cfg.align_max_rate, cfg.approach_gain)
+    np.testing.assert_allclose(out(system, context, "b"), expected, rtol=1e-12)
+    # Flat again (torques within the tolerance): it engages on the press.
+    fix(system, context, wrench=[0, 0, -15.0, 0.04, -0.02, 0], Jn=Jn, qdot=qdot)
+    assert out(system, context, "engaged")[0] == 1.0
+
+
+def test_no_alignment_with_a_zero_tolerance_engages_on_the_press_alone():
+    system, context = make(align_torque_tolerance=0.0)
+    fix(system, context, wrench=[0, 0, -15.0, 0.2, 0.2, 0])
+    assert out(system, context, "engaged")[0] == 1.0
+
+
+def test_a_contact_lost_for_loss_samples_ticks_disengages_and_the_approach_returns():
+    """Engaged, then |Fz| < 0.1·|Fz,ref| = 1.5 N: still engaged for 2 ticks, disengaged at
+    the 3rd (loss_samples = 3) with b the approach law; a new press engages again."""
+    system, context = make()
+    Jn = np.eye(6, N)
+    fix(system, context, wrench=[0, 0, -15.0, 0, 0, 0], Jn=Jn)
+    step(system, context)
+    engaged = []
+    for _ in range(4):
+        fix(system, context, wrench=[0, 0, -1.0, 0, 0, 0], Jn=Jn)
+        engaged.append(out(system, context, "engaged")[0])
+        step(system, context)
+    assert engaged == [1.0, 1.0, 0.0, 0.0]
+    np.testing.assert_allclose(out(system, context, "b"), [0.15 * 5 * 0.005, 0, 0],
+                               rtol=1e-12)
+    fix(system, context, wrench=[0, 0, -15.2, 0, 0, 0], Jn=Jn)
+    assert out(system, context, "engaged")[0] == 1.0
+
+
+def test_a_short_dip_does_not_disengage():
+    """Two ticks below the loss force, then a press again: engaged throughout."""
+    system, context = make()
+    fix(system, context, wrench=[0, 0, -15.0, 0, 0, 0])
+    step(system, context)
+    for fz in (-1.0, -1.0, -10.0, -1.0, -1.0, -10.0):
+        fix(system, context, wrench=[0, 0, fz, 0, 0, 0])
+        assert out(system, context, "engaged")[0] == 1.0, fz
+        step(system, context)
+
+
+@pytest.mark.parametrize("changes", [dict(reengage=False), dict(approach_speed=0.0)])
+def test_without_reengagement_a_lost_contact_stays_engaged(changes):
+    """reengage = False (the paper's single engagement), or no approach to return to."""
+    system, context = make(**changes)
+    fix(system, context, wrench=[0, 0, -15.0, 0, 0, 0])
+    step(system, context)
+    for _ in range(10):
+        fix(system, context, wrench=np.zeros(6))
+        assert out(system, context, "engaged")[0] == 1.0
+        step(system, context)
+
+
+@pytest.mark.parametrize("changes", [
+    dict(align_torque_tolerance=-0.01), dict(align_force_fraction=0.0),
+    dict(align_force_fraction=1.0), dict(align_bandwidth=0.0), dict(align_tilt_gain=0.0),
+    dict(align_max_rate=0.0), dict(loss_force_fraction=0.0), dict(loss_force_fraction=1.0),
+    dict(loss_samples=0)])
+def test_invalid_alignment_or_reengagement_config_raises(changes):
+    config = dataclasses.replace(SlidingModeForceTaskConfig(), **changes)
+    with pytest.raises(ValueError):
+        SlidingModeForceTask(config, N, 0.02)

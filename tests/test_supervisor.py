@@ -222,3 +222,24 @@ def test_invalid_thresholds_are_refused():
         SupervisorConfig(stop_time=0).validate()
     with pytest.raises(ValueError, match="stale_periods"):
         SupervisorConfig(stale_periods=0).validate()
+
+
+def test_a_lost_contact_not_regained_within_the_reengage_time_stops(arm_plant):
+    """After a first engagement, the force law re-approaching (engaged = 0) for longer than
+    reengage_time (3 s) stops; one that engages again within it does not."""
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)  # engaged once
+    for k in range(1, 140):  # 2.78 s re-approaching, then engaged again
+        _, status = tick(supervisor, context, k * TS, engaged=[0.0],
+                         wrench=np.array([0, 0, -0.2 - 1e-4 * k, 0, 0, 0]))
+    _, status = tick(supervisor, context, 140 * TS, engaged=[1.0], wrench=PRESS)
+    assert status.aborted == 0
+    supervisor, context = make(arm_plant)
+    tick(supervisor, context, 0.0)
+    for k in range(1, 200):
+        _, status = tick(supervisor, context, k * TS, engaged=[0.0],
+                         wrench=np.array([0, 0, -0.2 - 1e-4 * k, 0, 0, 0]))
+        if status.aborted:
+            break
+    assert status.reason == AbortReason.NOT_REENGAGED
+    assert 3.0 < k * TS <= 3.0 + 2 * TS

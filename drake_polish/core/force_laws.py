@@ -60,6 +60,42 @@ def approach_acceleration(twist, approach_speed: float, approach_gain: float) ->
     return np.array([k * (approach_speed - twist[0]), -k * twist[1], -k * twist[2]])
 
 
+def aligned(wrench, torque_tolerance: float) -> bool:
+    """Whether the face sits flat: both tilting torques within torque_tolerance (N·m); an
+    alignment tolerance of 0 turns the alignment off (always aligned)."""
+    return torque_tolerance <= 0 or max(abs(wrench[3]), abs(wrench[4])) <= torque_tolerance
+
+
+def align_acceleration(twist, wrench, fz_touch: float, minus_s: float, force_gain: float,
+                       tilt_gain: float, max_speed: float, max_rate: float,
+                       approach_gain: float) -> np.ndarray:
+    """While the face is not flat on the surface: press lightly and turn the face onto it.
+
+    A velocity servo, damped like the approach (a = k·(v_des - v)), toward
+        v_z,des = clip(g_F·e, ±max_speed),  e = -s·(Fz - Fz,touch): the light press,
+        ω_des = clip(g_p·(-s)·[Fα, Fβ]/|Fz|, ±max_rate): turn toward the torque,
+    (-s: the sliding mode's own sign, which drives each torque to zero). The torque divided
+    by the normal force is the centre of pressure's offset from the TCP (m): on an edge it is
+    half the face whatever the press, so the face turns at a rate that does not depend on
+    the force, and it goes to zero as the face comes flat. The press is held light so that
+    the torque on an edge stays within the sensor's range.
+
+    Args:
+        twist: (v_z, ω_x, ω_y) measured, tool frame. wrench: the reading (6).
+        fz_touch: the light press (N, sensor convention). minus_s: -constraint_gradient_sign.
+        force_gain: g_F, (m/s)/N. tilt_gain: g_p, (rad/s)/m of centre-of-pressure offset.
+        max_speed (m/s), max_rate (rad/s): the bounds. approach_gain: k (1/s).
+    """
+    e = minus_s * (wrench[2] - fz_touch)
+    v_des = min(max(force_gain * e, -max_speed), max_speed)
+    fz = max(abs(wrench[2]), 1e-3 * abs(fz_touch) + 1e-9)
+    w_des = [min(max(tilt_gain * minus_s * wrench[i] / fz, -max_rate), max_rate)
+             for i in (3, 4)]
+    k = approach_gain
+    return np.array([k * (v_des - twist[0]), k * (w_des[0] - twist[1]),
+                     k * (w_des[1] - twist[2])])
+
+
 def press_reached(fz: float, fz_ref: float, engage_fraction: float) -> bool:
     """Whether Fz presses with engage_fraction·|Fz,ref| in the reference's direction (a press,
     not a pull of the same size): Level 1 engages then, and stays engaged."""

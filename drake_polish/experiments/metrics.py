@@ -107,14 +107,22 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
 
     The contact phase starts at engagement (the first sample with Level 1 engaged) and ends
     with the run, or at the supervisor's abort (the safe stop after it is not polishing).
+    A contact lost and regained stays inside it (the time off contact counts against the
+    contact fraction); `reengagements` counts the engagements after the first and
+    `reengagement_times` says when (s).
     """
     engaged = log["engaged"][0] > 0
     t_engaged = float(times[np.argmax(engaged)]) if engaged.any() else None
     xy_err = xy_errors_in_plate(log, X_W_base)
-    contact = engaged.copy()
+    contact = (times >= t_engaged) if t_engaged is not None else np.zeros_like(engaged)
     if t_abort is not None:
         contact &= times <= t_abort
-    result = {"t_engaged": t_engaged,
+    rising = np.flatnonzero(engaged[1:] & ~engaged[:-1]) + 1
+    rising = rising[times[rising] > t_engaged] if t_engaged is not None else rising[:0]
+    if t_abort is not None:
+        rising = rising[times[rising] <= t_abort]
+    result = {"t_engaged": t_engaged, "reengagements": int(rising.size),
+              "reengagement_times": [float(times[i]) for i in rising],
               "contact_phase": window_metrics(log, contact, fz_ref, xy_err, sliding_mode)}
     result["phases"] = []
     for phase in phases:

@@ -29,6 +29,8 @@ def plot_constraints(times, log, path: Path, title: str, sliding_mode: bool = Tr
     sliding = sliding_mask(log["phi"][0])
     axes[3].fill_between(times, -1.2, 1.2, where=~sliding & (log["engaged"][0] > 0),
                          color=RED, alpha=0.25, step="post", label="no crossing in 2 samples")
+    for i in range(5):
+        mark_reengagements(axes[i], times, log, label=(i == 0))
     axes[3].set_ylabel("sign(φ_z)")
     axes[3].set_ylim(-1.3, 1.3)
     axes[3].legend(loc="upper right", fontsize=8)
@@ -46,11 +48,37 @@ def plot_constraints(times, log, path: Path, title: str, sliding_mode: bool = Tr
     plt.close(fig)
 
 
+def reengagement_times(times, log):
+    """When Level 1 engaged again after a lost contact (s)."""
+    engaged = log["engaged"][0] > 0
+    rising = np.flatnonzero(engaged[1:] & ~engaged[:-1]) + 1
+    if engaged.any():
+        rising = rising[times[rising] > times[np.argmax(engaged)]]
+    return times[rising]
+
+
+def mark_reengagements(ax, times, log, label=True):
+    """A dashed line at each re-engagement, and the off-contact spans shaded."""
+    engaged = log["engaged"][0] > 0
+    if not engaged.any():
+        return
+    after_first = times >= times[np.argmax(engaged)]
+    off = after_first & ~engaged
+    if off.any():
+        ax.fill_between(times, 0, 1, where=off, transform=ax.get_xaxis_transform(),
+                        color="0.6", alpha=0.3, step="post",
+                        label="re-approaching" if label else None)
+    for i, t in enumerate(reengagement_times(times, log)):
+        ax.axvline(t, color="0.3", ls="--", lw=0.8,
+                   label="re-engaged" if label and i == 0 else None)
+
+
 def plot_force(times, log, fz_ref, path: Path, title: str):
-    """The filtered normal force against its reference."""
+    """The filtered normal force against its reference; re-engagements marked."""
     fig, ax = plt.subplots(figsize=(10, 3.5))
     ax.plot(times, log["wrench"][2], color=DARK_BLUE, lw=0.7, label="Fz (filtered sensor)")
     ax.axhline(fz_ref, color=RED, lw=1.5, label="Fz,ref")
+    mark_reengagements(ax, times, log)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("N")
     ax.legend(loc="upper right", fontsize=8)

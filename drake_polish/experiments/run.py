@@ -290,6 +290,9 @@ def _abort_detail(log, times, t_abort, scenario) -> str:
                                              f"q̇ = {np.round(qdot, 3).tolist()})"),
         AbortReason.CONTACT_LOST: lambda: (f" (|Fz| < {cfg.contact_force:g} N for more than "
                                            f"{cfg.contact_lost_time:g} s)"),
+        AbortReason.NOT_REENGAGED: lambda: (f" (still re-approaching "
+                                            f"{cfg.reengage_time:g} s after the contact was "
+                                            f"lost)"),
         AbortReason.STALE_SENSOR: lambda: (f" (the reading did not change for "
                                            f"{cfg.stale_periods} periods)"),
         AbortReason.NOT_FOLLOWING: lambda: (
@@ -377,6 +380,8 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
                                   result.X_W_base, scenario.phases, result.t_abort,
                                   scenario.controller.force_law == "sliding_mode")
         metrics["t_engaged"] = summary["t_engaged"]
+        metrics["reengagements"] = summary["reengagements"]
+        metrics["reengagement_times"] = summary["reengagement_times"]
         metrics.update(summary["contact_phase"])
         metrics["phases"] = summary["phases"]
     return metrics

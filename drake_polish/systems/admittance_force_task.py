@@ -132,4 +132,7 @@ class AdmittanceForceTask(ForceTaskBase):
             twist = self._Jn_port.Eval(context).reshape(6, self._n) @ qdot  # [v; ω] in T
             p_ET = p_ET + self._period * (R_ET @ twist[:3])
             R_ET = rotation_step(R_ET, twist[3:], self._period)
+        else:
+            # Off contact: the next engagement's pose is the surface as touched again.
+            p_ET, R_ET = np.zeros(3), np.eye(3)
         return np.concatenate([rate, p_ET, R_ET.ravel()])

@@ -13,13 +13,16 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.core.force_laws import approach_acceleration, press_reached
+from drake_polish.core.force_laws import (NOMINAL_CONTACT_STIFFNESS, align_acceleration,
+                                          aligned, approach_acceleration, press_reached)
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
-# The state every law has: σ of the previous tick, whether there is one, the engagement latch.
+# The state every law has: σ of the previous tick, whether there is one, whether engaged,
+# and for how many ticks in a row the engaged contact has been lost.
 SlidingModeState = namedview("SlidingModeState", [
-    "sigma_prev_z", "sigma_prev_alpha", "sigma_prev_beta", "have_prev", "engaged"])
+    "sigma_prev_z", "sigma_prev_alpha", "sigma_prev_beta", "have_prev", "engaged",
+    "lost_ticks"])
 ForceTaskState = SlidingModeState
 
 
@@ -30,7 +33,13 @@ class ForceTaskBase(LeafSystem):
     first tick) for every law: the sliding variable of the paper, logged whatever the law.
     Before engagement the rows carry the approach: the tool descends along its axis at
     approach_speed and holds its orientation, b1 = Kc·[k·(v_app - v_z), -k·ω_x, -k·ω_y],
-    (v, ω) = Jn·q̇ in the tool frame. Engaged from the first press of engage_fraction·Fz,ref.
+    (v, ω) = Jn·q̇ in the tool frame; where the surface is tilted under the tool (a tilting
+    torque beyond align_torque_tolerance), the approach aligns instead: a light press and
+    the face turned onto the surface (core.force_laws.align_acceleration). Engaged at the
+    first press of engage_fraction·Fz,ref with the face flat; with `reengage`, disengaged
+    again after loss_samples ticks below loss_force_fraction·|Fz,ref| (the approach then
+    takes the rows back, damping every velocity it finds), and engaged again at the next
+    press.
 
     Input ports: wrench (6, filtered, sensor convention), Jn (6·nv), arm_state (2·nv), and a
         law's own (`law_inputs`).
@@ -52,6 +61,9 @@ class ForceTaskBase(LeafSystem):
         self._kc = np.asarray(config.kc, dtype=float)
         self._kc_column = self._kc[:, None]
         self._minus_s = -float(config.constraint_gradient_sign)
+        self._fz_touch = config.align_force_fraction * config.fz_ref
+        self._align_force_gain = config.align_bandwidth / NOMINAL_CONTACT_STIFFNESS[0]
+        self._loss_force = config.loss_force_fraction * abs(config.fz_ref)
         self._wrench_port = self.DeclareVectorInputPort("wrench", 6)
         self._Jn_port = self.DeclareVectorInputPort("Jn", 6 * num_joints)
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
@@ -127,7 +139,14 @@ class ForceTaskBase(LeafSystem):
         sigma_prev = (np.array([x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta])
                       if x.have_prev > 0 else sigma)
         phi = sigma + self._kc * (sigma - sigma_prev) / self._period
-        engaged = x.engaged > 0 or press_reached(F[2], cfg.fz_ref, cfg.engage_fraction)
+        if x.engaged > 0:
+            # Lost at this tick if it has been lost for loss_samples ticks, this one included.
+            engaged = not (cfg.reengage and cfg.approach_speed > 0
+                           and abs(F[2]) < self._loss_force
+                           and x.lost_ticks + 1 >= cfg.loss_samples)
+        else:
+            engaged = (press_reached(F[2], cfg.fz_ref, cfg.engage_fraction)
+                       and aligned(F, cfg.align_torque_tolerance))
         return sigma, phi, engaged
 
     def _compute_level1_rows(self, context):
@@ -140,6 +159,12 @@ class ForceTaskBase(LeafSystem):
         if engaged:
             return self._engaged_b(context, sigma, phi)
         cfg = self._config
+        F = self._wrench_port.Eval(context)
+        if not aligned(F, cfg.align_torque_tolerance):
+            return self._kc * align_acceleration(
+                self._twist(context), F, self._fz_touch, self._minus_s,
+                self._align_force_gain, cfg.align_tilt_gain, cfg.approach_speed,
+                cfg.align_max_rate, cfg.approach_gain)
         return self._kc * approach_acceleration(self._twist(context), cfg.approach_speed,
                                                 cfg.approach_gain)
 
@@ -173,7 +198,11 @@ class ForceTaskBase(LeafSystem):
         if self._law_state_index is not None:
             discrete_state.set_value(self._law_state_index,
                                      self._law_update(context, sigma, engaged))
+        previous = ForceTaskState(context.get_discrete_state(self._state_index).get_value())
+        F = self._wrench_port.Eval(context)
         x = ForceTaskState(np.zeros(len(ForceTaskState._fields)))
         x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta = sigma
         x.have_prev, x.engaged = 1.0, 1.0 if engaged else 0.0
+        x.lost_ticks = (previous.lost_ticks + 1 if engaged and abs(F[2]) < self._loss_force
+                        else 0.0)
         discrete_state.set_value(self._state_index, np.asarray(x))

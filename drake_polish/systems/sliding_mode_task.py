@@ -22,8 +22,28 @@ class SlidingModeForceTaskConfig:
             contact; 0 starts engaged (no approach phase).
         approach_gain: gain (1/s) of the approach's velocity servo along the tool axis and of
             its angular-velocity damping about the tool's x and y axes.
-        engage_fraction: Level 1 engages, and stays engaged, once Fz reaches engage_fraction ·
-            Fz,ref in the reference's direction (a press, not a pull) (-).
+        engage_fraction: Level 1 engages once Fz reaches engage_fraction · Fz,ref in the
+            reference's direction (a press, not a pull) with the face flat (-).
+        align_torque_tolerance: the face counts as flat while both tilting torques are
+            within this (N·m). Beyond it, before engagement, the approach aligns the tool:
+            it holds a light press and turns the face onto the surface (align_acceleration),
+            and Level 1 engages only once the face is flat. 0 = no alignment (the approach
+            holds its orientation, engagement on the press alone).
+        align_force_fraction: the light press while aligning, a fraction of Fz,ref (-): on
+            an edge the torque is the press times half the face, so 0.3 keeps it within a
+            Nano25's 0.25 N·m.
+        align_bandwidth: the light press's force loop (1/s) on the nominal contact
+            stiffness (core.force_laws.NOMINAL_CONTACT_STIFFNESS).
+        align_tilt_gain: turning rate per metre of the centre of pressure's offset from the
+            TCP ((rad/s)/m): half the 43 mm face gives 0.086 rad/s.
+        align_max_rate: bound of that rate (rad/s).
+        reengage: after engagement, if |Fz| stays below loss_force_fraction·|Fz,ref| for
+            loss_samples ticks, Level 1 disengages and the approach (damped, bounded speed,
+            orientation held or aligned) takes the rows again until it re-engages; the
+            supervisor stops the robot only if that takes longer than its reengage_time.
+            False: engaged for good at the first press (the paper's single engagement).
+        loss_force_fraction: the press below which the contact counts as lost (-).
+        loss_samples: for this many consecutive ticks (-).
     """
     kc: List[float] = dataclasses.field(default_factory=lambda: [0.15, 0.15, 0.15])
     fz_ref: float = -15.0
@@ -31,6 +51,14 @@ class SlidingModeForceTaskConfig:
     approach_speed: float = 0.005
     approach_gain: float = 5.0
     engage_fraction: float = 1.0
+    align_torque_tolerance: float = 0.05
+    align_force_fraction: float = 0.3
+    align_bandwidth: float = 2.0
+    align_tilt_gain: float = 4.0
+    align_max_rate: float = 0.15
+    reengage: bool = True
+    loss_force_fraction: float = 0.1
+    loss_samples: int = 3
 
     def validate(self):
         if len(self.kc) != 3 or any(not k > 0 for k in self.kc):
@@ -46,6 +74,20 @@ class SlidingModeForceTaskConfig:
             raise ValueError(f"approach_gain must be > 0, got {self.approach_gain}")
         if not 0 < self.engage_fraction <= 2:
             raise ValueError(f"engage_fraction must lie in (0, 2], got {self.engage_fraction}")
+        if not self.align_torque_tolerance >= 0:
+            raise ValueError("align_torque_tolerance must be >= 0 N m (0 = no alignment), "
+                             f"got {self.align_torque_tolerance}")
+        if not 0 < self.align_force_fraction < self.engage_fraction:
+            raise ValueError("align_force_fraction must lie in (0, engage_fraction), got "
+                             f"{self.align_force_fraction}")
+        for name in ("align_bandwidth", "align_tilt_gain", "align_max_rate"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not 0 < self.loss_force_fraction < self.engage_fraction:
+            raise ValueError("loss_force_fraction must lie in (0, engage_fraction), got "
+                             f"{self.loss_force_fraction}")
+        if not self.loss_samples >= 1:
+            raise ValueError(f"loss_samples must be >= 1, got {self.loss_samples}")
         return self
 
 
@@ -62,7 +104,8 @@ class SlidingModeForceTask(ForceTaskBase):
         switching_gain (3: W̄_i·u⁺).
     Output ports: A (3·nv), b (3), phi (3), sigma (3), engaged (1), acceleration (3). All
         are computed from the inputs and the state of the previous tick (no added delay).
-    State (updated every Ts, the `period`): SlidingModeState (σ_prev, have_prev, engaged).
+    State (updated every Ts, the `period`): SlidingModeState (σ_prev, have_prev, engaged,
+        the ticks with the contact lost).
     """
 
     def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, period=0.02):

@@ -33,6 +33,7 @@ class AbortReason(enum.IntEnum):
     STALE_SENSOR = 8
     NONFINITE_COMMAND = 9
     NOT_FOLLOWING = 10
+    NOT_REENGAGED = 11
 
     @property
     def message(self) -> str:
@@ -51,6 +52,7 @@ ABORT_MESSAGES = {
     AbortReason.STALE_SENSOR: "stale sensor value",
     AbortReason.NONFINITE_COMMAND: "non-finite joint velocity command",
     AbortReason.NOT_FOLLOWING: "joints not following the command (a collision?)",
+    AbortReason.NOT_REENGAGED: "contact lost and not regained",
 }
 # The same messages by code (the name earlier releases used).
 ABORT_REASONS = {int(reason): message for reason, message in ABORT_MESSAGES.items()}
@@ -61,9 +63,11 @@ STATUS_SIZE = len(SupervisorStatus._fields)
 # The supervisor's scalar memory: the status, then since when (s, NaN: not now) the joints
 # are not following and the contact is missing, how many periods the reading has not
 # changed, the stop's factor on the command held over the period, and when the press was
-# released during a retraction (s, NaN: not yet).
+# released during a retraction (s, NaN: not yet); whether the force law has engaged once,
+# and since when (s, NaN: not now) it has been re-approaching after a lost contact.
 SupervisorMemory = namedview("SupervisorMemory", list(SupervisorStatus._fields) + [
-    "not_following_since", "no_contact_since", "stale_count", "stop_factor", "released_at"])
+    "not_following_since", "no_contact_since", "stale_count", "stop_factor", "released_at",
+    "engaged_once", "disengaged_since"])
 
 
 @dataclasses.dataclass
@@ -81,7 +85,11 @@ class SupervisorConfig:
         joint_velocity_fraction: abort when a joint exceeds this fraction of its velocity
             limit (-).
         contact_force: |Fz| below this counts as no contact (N) ...
-        contact_lost_time: ... and lasting longer than this after engagement aborts (s).
+        contact_lost_time: ... and lasting longer than this while the force law is engaged
+            aborts (s).
+        reengage_time: after the force law's first engagement, a contact lost for which it
+            is still re-approaching (disengaged) after this long aborts (s): the
+            re-engagement failed.
         stale_periods: abort when the sensor value has not changed for this many control
             periods (a dropout holds the last value; real readings always carry noise).
         tracking_error_limit: a joint whose velocity differs from the command by more than
@@ -105,6 +113,7 @@ class SupervisorConfig:
     joint_velocity_fraction: float = 0.95
     contact_force: float = 1.0
     contact_lost_time: float = 0.5
+    reengage_time: float = 3.0
     stale_periods: int = 5
     tracking_error_limit: float = 0.3
     tracking_error_time: float = 0.3
@@ -116,7 +125,8 @@ class SupervisorConfig:
 
     def validate(self):
         for name in ("min_singular_value", "force_limit_factor", "joint_position_margin",
-                     "contact_force", "contact_lost_time", "tracking_error_limit",
+                     "contact_force", "contact_lost_time", "reengage_time",
+                     "tracking_error_limit",
                      "tracking_error_time", "stop_time", "retract_speed", "retract_clearance",
                      "retract_time", "retract_ramp"):
             if not getattr(self, name) > 0:
@@ -184,6 +194,7 @@ class Supervisor(LeafSystem):
         memory = SupervisorMemory(np.zeros(len(SupervisorMemory._fields)))
         memory.not_following_since = memory.no_contact_since = np.nan
         memory.stop_factor, memory.released_at = 1.0, np.nan
+        memory.disengaged_since = np.nan
         self._memory = self.DeclareDiscreteState(np.asarray(memory))
         self._qdot_abort = self.DeclareDiscreteState(n)
         self._qdot_last = self.DeclareDiscreteState(n)
@@ -223,6 +234,10 @@ class Supervisor(LeafSystem):
                 memory.no_contact_since = t
         else:
             memory.no_contact_since = np.nan
+        if engaged:
+            memory.engaged_once, memory.disengaged_since = 1.0, np.nan
+        elif memory.engaged_once > 0 and np.isnan(memory.disengaged_since):
+            memory.disengaged_since = t
         if not all(math.isfinite(c) for c in command):
             return AbortReason.NONFINITE_COMMAND
         # At a tick the command input still shows what was sent over the last period (the
@@ -248,6 +263,8 @@ class Supervisor(LeafSystem):
             return AbortReason.JOINT_VELOCITY
         if t - memory.no_contact_since > cfg.contact_lost_time:
             return AbortReason.CONTACT_LOST
+        if t - memory.disengaged_since > cfg.reengage_time:
+            return AbortReason.NOT_REENGAGED
         if t - memory.not_following_since > cfg.tracking_error_time:
             return AbortReason.NOT_FOLLOWING
         return AbortReason.NONE
