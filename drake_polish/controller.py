@@ -35,6 +35,7 @@ from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay,
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.core.levels import LEVEL1_JN_ROWS
 from drake_polish.scenario import ControllerConfig, PolishingScenario
+from drake_polish.start import initial_positions
 from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant, arm_joints, arm_limits
 from drake_polish.systems.admittance_force_task import AdmittanceForceTask
 from drake_polish.systems.force_filter import ForceSensorFilter
@@ -90,7 +91,7 @@ class PolishingControllerConfig:
         return PolishingControllerConfig(
             controller=scenario.controller, reference=scenario.reference,
             supervisor=scenario.supervisor, faults=scenario.faults,
-            q_initial=list(scenario.station.q_initial),
+            q_initial=initial_positions(scenario.station),
             sensor_period=scenario.station.plant.time_step)
 
 

@@ -347,6 +347,7 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
                         ("supervisor", scenario.supervisor),
                         ("faults", scenario.faults),
                         ("station.servo", scenario.station.servo),
+                        ("station.start", scenario.station.start),
                         ("station.sensor", scenario.station.sensor)):
         try:
             config.validate()
@@ -359,11 +360,24 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
                    ("controller.level3.q0", scenario.controller.level3.q0)):
         if len(q) != n:
             fail(key, list(q), f"needs {n} joint angles")
+    _check_start(scenario, source)
     try:
         ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
     except Exception as e:  # Drake raises RuntimeError naming the bad value.
         raise ScenarioError(_first_line(e), file=source, key="simulator") from e
     return _check_design_rules(scenario, source)
+
+
+def _check_start(scenario: PolishingScenario, source: str):
+    """The tool against the part at t = 0 (drake_polish.start): not inside it, not too far."""
+    from drake_polish.start import StartError, check_start, initial_positions
+    station = scenario.station
+    try:
+        check_start(initial_positions(station), station.plate_support, station.start,
+                    scenario.controller.level1.approach_speed,
+                    computed=station.start.clearance is not None)
+    except StartError as e:
+        raise ScenarioError(str(e), file=source, key=e.key, value=e.value) from e
 
 
 def _check_plant_and_rates(scenario: PolishingScenario, fail):

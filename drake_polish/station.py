@@ -48,7 +48,7 @@ Imperfections the controller must tolerate, with their magnitudes:
 import dataclasses
 import functools
 import math
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 from pydrake.common import RandomDistribution
@@ -140,6 +140,31 @@ class JointServoConfig:
 
 
 @dataclasses.dataclass
+class StartConfig:
+    """How the run starts (checked before every run).
+
+    Attributes:
+        clearance: if set, q_initial is computed: the tool perpendicular to the part's
+            surface at t = 0, this far (m) above the surface point below the TCP at the given
+            q_initial (Drake's InverseKinematics, the solution closest to q_initial). None:
+            q_initial as given.
+        max_clearance: the start check refuses a tool whose face starts farther than this
+            above the part (m): at the approach's 5 mm/s, 0.05 m takes 10 s.
+    """
+    clearance: Optional[float] = None
+    max_clearance: float = 0.05
+
+    def validate(self):
+        if self.clearance is not None and not 0 < self.clearance <= self.max_clearance:
+            raise ValueError(f"station.start.clearance must lie in (0, max_clearance = "
+                             f"{self.max_clearance:g}] m, got {self.clearance}")
+        if not self.max_clearance > 0:
+            raise ValueError(f"station.start.max_clearance must be > 0 m, got "
+                             f"{self.max_clearance}")
+        return self
+
+
+@dataclasses.dataclass
 class StationConfig:
     """The station: plant, initial configuration, servo, sensor, plate support.
 
@@ -149,6 +174,8 @@ class StationConfig:
         servo: the joint servo.
         sensor: the wrist F/T sensor.
         plate_support: what holds the plate.
+        start: where the tool starts: checked before every run, or computed
+            (StartConfig; drake_polish.start).
     """
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
         time_step=DEFAULT_PLANT_STEP, discrete_contact_approximation="lagged",
@@ -158,6 +185,7 @@ class StationConfig:
     servo: JointServoConfig = dataclasses.field(default_factory=JointServoConfig)
     sensor: ForceTorqueSensorConfig = dataclasses.field(default_factory=ForceTorqueSensorConfig)
     plate_support: PlateSupportConfig = dataclasses.field(default_factory=PlateSupportConfig)
+    start: StartConfig = dataclasses.field(default_factory=StartConfig)
 
 
 def load_cell(plant: MultibodyPlant, directives: str = CELL_DIRECTIVES):
@@ -314,7 +342,8 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     arm_plant = MakeArmPlant()
     joints = arm_joints(arm_plant)
-    q_initial = np.asarray(config.q_initial, dtype=float)
+    from drake_polish.start import initial_positions  # it builds on this module
+    q_initial = np.asarray(initial_positions(config), dtype=float)
     if q_initial.shape != (len(joints),):
         raise ValueError(f"q_initial needs {len(joints)} joint angles, got {q_initial.size}")
 

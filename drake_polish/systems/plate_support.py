@@ -248,6 +248,15 @@ class PlateSupportConfig:
         return self
 
 
+def support_in_rest(offset, rpy, pivot) -> RigidTransform:
+    """X_rest_S: the support frame moved by `offset` (m) and turned by roll-pitch-yaw `rpy`
+    (rad) about `pivot` (m), all in the rest frame."""
+    pivot = np.asarray(pivot, dtype=float)
+    return (RigidTransform(np.asarray(offset, dtype=float) + pivot)
+            @ RigidTransform(RotationMatrix(RollPitchYaw(np.asarray(rpy, dtype=float))))
+            @ RigidTransform(-pivot))
+
+
 def keyframe_table(keyframes: List[SupportKeyframe]):
     """(times, rows): rows = [offset(3), rpy (rad, 3), stiffness_scale, lift] per keyframe."""
     times = np.array([k.time for k in keyframes], dtype=float)
@@ -431,11 +440,7 @@ class PlateSupport(LeafSystem):
         return pose, row[6], lift
 
     def _compute_support_pose(self, offset, rpy):
-        pivot = np.asarray(self._config.pivot, dtype=float)
-        X_rest_S = (RigidTransform(offset + pivot)
-                    @ RigidTransform(RotationMatrix(RollPitchYaw(rpy)))
-                    @ RigidTransform(-pivot))
-        X_WS = self._X_W_rest @ X_rest_S
+        X_WS = self._X_W_rest @ support_in_rest(offset, rpy, self._config.pivot)
         R = X_WS.rotation().matrix()
         return (tuple(X_WS.translation().tolist()), R, tuple(R[:, 2].tolist()),
                 tuple(R[:, 0].tolist()), tuple(R[:, 1].tolist()))

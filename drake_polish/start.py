@@ -1,0 +1,204 @@
+"""Where the tool starts relative to the part: the start check, and a start computed by IK.
+
+A run starts off contact, the approach lowering the tool along its axis. Two starts cannot
+work and are refused before anything is built: a tool that already intersects the part
+(the run would start pressed far beyond any limit) and one so far above it that the
+approach would take longer than `station.start.max_clearance` allows. And a user who moves
+or tilts the part need not find joint angles: `station.start.clearance` computes q_initial
+(InverseKinematics from the given q_initial) that places the tool that far above the part's
+surface point below it, perpendicular to the surface.
+
+Frames: W the work cell's world, B the arm's base (the arm plant's world), S the part's
+surface frame at t = 0 (the unloaded plate's top face: z up out of the surface), T the TCP
+(z out of the tool's face, into the part).
+"""
+
+import dataclasses
+import functools
+from typing import List, Optional, Tuple  # noqa: F401
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+
+from drake_polish.station import (ARM_MODEL, BASE_FRAME, CELL_DIRECTIVES, TCP_FRAME,
+                                  TOOL_FACE_SIDE, MakeArmPlant, StartConfig, StationConfig,
+                                  load_cell, plate_rest_pose)
+from drake_polish.systems.plate_support import PlateSupportConfig, support_in_rest
+
+
+@dataclasses.dataclass
+class StartGeometry:
+    """The tool against the part's surface at t = 0 (lengths in m, along the surface normal).
+
+    Attributes:
+        lowest: height of the face's lowest corner above the surface (< 0: inside the part).
+        tcp: height of the TCP above the surface.
+        s_xy: the TCP's in-plane coordinates in the surface frame (m).
+        tilt_deg: angle between the tool's axis and the surface's inward normal (degrees).
+        over_part: whether the TCP lies over the part (within its half size).
+    """
+    lowest: float
+    tcp: float
+    s_xy: Tuple[float, float]
+    tilt_deg: float
+    over_part: bool
+
+
+@functools.lru_cache(maxsize=1)
+def _X_B_rest() -> RigidTransform:
+    """The plate's rest frame in the arm's base frame (the work cell's layout, built once)."""
+    plant = MultibodyPlant(0.0)
+    load_cell(plant, CELL_DIRECTIVES)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    arm = plant.GetModelInstanceByName(ARM_MODEL)
+    X_WB = plant.GetFrameByName(BASE_FRAME, arm).CalcPoseInWorld(context)
+    return X_WB.inverse() @ plate_rest_pose(plant)
+
+
+@functools.lru_cache(maxsize=1)
+def _arm():
+    plant = MakeArmPlant()
+    return plant, plant.GetFrameByName(TCP_FRAME)
+
+
+def surface_at_start(support: PlateSupportConfig) -> Optional[RigidTransform]:
+    """X_BS at t = 0, or None when the part does not lie flat then (a corner lifted: the
+    surface under the tool is the hanging sheet, which this check does not model)."""
+    first = min(support.keyframes, key=lambda k: k.time)
+    if first.lift > 0:
+        return None
+    return _X_B_rest() @ support_in_rest(first.offset, np.radians(first.rpy_deg),
+                                         support.pivot)
+
+
+def tcp_pose(q) -> RigidTransform:
+    """X_BT at joint angles q."""
+    plant, tcp = _arm()
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, np.asarray(q, dtype=float))
+    return tcp.CalcPoseInWorld(context)
+
+
+def start_geometry(q, support: PlateSupportConfig) -> Optional[StartGeometry]:
+    """The tool at joint angles q against the part's surface at t = 0 (None: not flat)."""
+    X_BS = surface_at_start(support)
+    if X_BS is None:
+        return None
+    X_BT = tcp_pose(q)
+    R_BS = X_BS.rotation().matrix()
+    z_S, p_S = R_BS[:, 2], X_BS.translation()
+    half = TOOL_FACE_SIDE / 2
+    corners = [X_BT @ np.array([x, y, 0.0]) for x in (-half, half) for y in (-half, half)]
+    heights = [float(z_S @ (c - p_S)) for c in corners]
+    p_ST = R_BS.T @ (X_BT.translation() - p_S)
+    axis = X_BT.rotation().matrix()[:, 2]
+    tilt = float(np.degrees(np.arccos(np.clip(-axis @ z_S, -1.0, 1.0))))
+    return StartGeometry(lowest=min(heights), tcp=float(p_ST[2]),
+                         s_xy=(float(p_ST[0]), float(p_ST[1])), tilt_deg=tilt,
+                         over_part=bool(max(abs(p_ST[0]), abs(p_ST[1])) <= support.half_size))
+
+
+class StartError(ValueError):
+    """A start that cannot work: `key` is the scenario key to change, `value` its value."""
+
+    def __init__(self, message, key, value):
+        super().__init__(message)
+        self.key, self.value = key, value
+
+
+def _culprit(q, support: PlateSupportConfig, computed: bool):
+    """The key a user most likely has to change: the part's first keyframe if it moves or
+    tilts the part, else the joint angles (or the computed start)."""
+    first = min(support.keyframes, key=lambda k: k.time)
+    if any(first.offset) or any(first.rpy_deg):
+        index = support.keyframes.index(first)
+        return (f"station.plate_support.keyframes[{index}]",
+                {"offset": list(first.offset), "rpy_deg": list(first.rpy_deg)})
+    return ("station.start.clearance", None) if computed else ("station.q_initial", list(q))
+
+
+def check_start(q, support: PlateSupportConfig, start: StartConfig, approach_speed: float,
+                computed: bool = False) -> Optional[StartGeometry]:
+    """Raises StartError for a start that cannot work; returns the geometry (None: the part
+    does not lie flat at t = 0, nothing checked)."""
+    geometry = start_geometry(q, support)
+    if geometry is None:
+        return None
+    key, value = _culprit(q, support, computed)
+    if not geometry.over_part:
+        raise StartError(
+            f"puts the tool beside the part at the start: the TCP is at ({geometry.s_xy[0]:.3f}, "
+            f"{geometry.s_xy[1]:.3f}) m in the part's frame, beyond its half size "
+            f"{support.half_size:g} m", key, value)
+    if geometry.lowest < 0:
+        where = "above" if geometry.tcp >= 0 else "below"
+        raise StartError(
+            f"puts the tool {-geometry.lowest * 1e3:.1f} mm into the part at the start (the "
+            f"lowest corner of its face below the surface; the TCP {abs(geometry.tcp) * 1e3:.1f}"
+            f" mm {where} it, tilted {geometry.tilt_deg:.1f} deg): move the part down or the "
+            f"tool up, or set station.start.clearance", key, value)
+    if geometry.lowest > start.max_clearance:
+        seconds = (f", {geometry.lowest / approach_speed:.0f} s at the approach's "
+                   f"{approach_speed * 1e3:g} mm/s" if approach_speed > 0 else "")
+        raise StartError(
+            f"starts the tool {geometry.lowest * 1e3:.1f} mm above the part{seconds}: more "
+            f"than station.start.max_clearance = {start.max_clearance * 1e3:g} mm; lower the "
+            f"tool or set station.start.clearance", key, value)
+    return geometry
+
+
+@functools.lru_cache(maxsize=64)
+def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearance: float):
+    from pydrake.multibody.inverse_kinematics import InverseKinematics
+    from pydrake.solvers import Solve
+    plant, tcp = _arm()
+    X_BS = RigidTransform(np.array(X_BS_matrix).reshape(4, 4))
+    z_S, p_S = X_BS.rotation().matrix()[:, 2], X_BS.translation()
+    p_T0 = tcp_pose(q0).translation()
+    foot = p_T0 - z_S * float(z_S @ (p_T0 - p_S))  # the surface point below the TCP
+    target = foot + clearance * z_S
+    ik = InverseKinematics(plant)
+    q = ik.q()
+    ik.AddPositionConstraint(tcp, np.zeros(3), plant.world_frame(), target - 1e-6,
+                             target + 1e-6)
+    ik.AddAngleBetweenVectorsConstraint(plant.world_frame(), -z_S, tcp,
+                                        np.array([0.0, 0.0, 1.0]), 0.0, 1e-6)
+    prog = ik.get_mutable_prog()
+    q_start = np.asarray(q0, dtype=float)
+    prog.AddQuadraticErrorCost(np.eye(len(q_start)), q_start, q)
+    prog.SetInitialGuess(q, q_start)
+    result = Solve(prog)
+    if not result.is_success():
+        return None
+    return tuple(float(x) for x in result.GetSolution(q))
+
+
+def solve_start(q0, support: PlateSupportConfig, clearance: float) -> List[float]:
+    """q_initial with the tool `clearance` above the surface point below it at q0,
+    perpendicular to the surface (InverseKinematics, the solution closest to q0)."""
+    X_BS = surface_at_start(support)
+    if X_BS is None:
+        raise StartError("cannot place the tool above a part whose corner is lifted at the "
+                         "start (the first keyframe's lift > 0)", "station.start.clearance",
+                         clearance)
+    q = _solve_start(tuple(float(x) for x in q0),
+                     tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance))
+    if q is None:
+        raise StartError(f"found no joint angles that place the tool {clearance * 1e3:g} mm "
+                         f"above the part, perpendicular to it, from station.q_initial",
+                         "station.start.clearance", clearance)
+    return list(q)
+
+
+def initial_positions(station: StationConfig) -> List[float]:
+    """The arm's joint angles at t = 0: station.q_initial, or the start computed from it
+    when station.start.clearance is set (StartError if none is found)."""
+    if station.start.clearance is None:
+        return list(station.q_initial)
+    return solve_start(station.q_initial, station.plate_support, station.start.clearance)
+
+
+__all__ = ["StartConfig", "StartGeometry", "StartError", "start_geometry", "check_start",
+           "solve_start", "initial_positions", "surface_at_start", "tcp_pose"]
