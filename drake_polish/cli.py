@@ -57,11 +57,17 @@ def cmd_run(args) -> int:
                                  file=target)
     # Every scenario is checked before the first one runs.
     loaded = [load_scenario(path) for path in paths]
+    if not (args.realtime_rate >= 0 and math.isfinite(args.realtime_rate)):
+        raise UsageError(f"{args.realtime_rate} must be a finite number >= 0 (0: as fast as "
+                         f"it goes)", key="--realtime-rate", value=args.realtime_rate)
     options = RunOptions(duration=args.duration, recording=not args.no_recording,
-                         graphviz=args.graphviz, force=args.force)
+                         graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
+                         realtime_rate=args.realtime_rate)
     jobs = args.jobs if args.jobs is not None else min(len(paths), os.cpu_count() or 1)
     if jobs < 1:
         raise UsageError(f"{jobs} must be a whole number >= 1", key="--jobs", value=jobs)
+    if args.meshcat:
+        jobs = 1  # one live viewer at a time, each run in this process
     results = {}
     if jobs == 1 or len(paths) == 1:
         for path, scenario, target in zip(paths, loaded, targets):
@@ -205,6 +211,11 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
     run.add_argument("--no-recording", action="store_true", help="skip the Meshcat recording")
     run.add_argument("--graphviz", action="store_true", help="write the diagram's graph")
+    run.add_argument("--meshcat", action="store_true", help="watch the run live in Meshcat "
+                     "(prints its URL; paced at --realtime-rate; runs one at a time)")
+    run.add_argument("--realtime-rate", type=float, default=1.0,
+                     help="with --meshcat, the pace: 1 = real time (default), 0 = as fast as "
+                          "it goes")
     run.add_argument("--force", action="store_true", help="replace an existing results folder")
     run.add_argument("--jobs", type=int, help="scenarios run at once, one process each "
                                               "(default: one per core, at most one per "

@@ -105,7 +105,17 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None) -> Polishing
         _draw_reference(meshcat, scenario,
                         controller.GetSubsystemByName("reference_path").center, start_pose,
                         X_W_base)
+        _frame_the_work(meshcat, X_W_base @ np.asarray(start_pose[:3], dtype=float))
     return PolishingDiagram(diagram, station, controller, loggers, start_pose, X_W_base)
+
+
+# The default camera: 0.73 m from the tool's start, from beyond the plate and above it, so
+# that the tool, the part and the wrist fill the view (the whole cell is a mouse drag away).
+CAMERA_FROM_TARGET = (0.45, -0.45, 0.35)
+
+
+def _frame_the_work(meshcat, p_W_target):
+    meshcat.SetCameraPose(p_W_target + np.asarray(CAMERA_FROM_TARGET), p_W_target)
 
 
 def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):

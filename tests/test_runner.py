@@ -88,6 +88,33 @@ def test_recording_is_self_contained_and_shows_the_robot_moving(short_asg_run):
         assert np.ptp(positions[:, 2]) > 0.005  # it came down to the plate
 
 
+def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
+    """The default camera looks at the tool's start from CAMERA_FROM_TARGET (Meshcat's
+    camera position is in its y-up frame: (x, z, -y))."""
+    from drake_polish.diagram import CAMERA_FROM_TARGET
+    out, _ = short_asg_run
+    commands = recording_commands((out / "recording.html").read_text())
+    position = next(c["value"] for c in commands
+                    if c.get("path") == "/Cameras/default/rotated/<object>"
+                    and c.get("property") == "position")
+    x, y, z = position[0], -position[2], position[1]
+    assert 0.5 < np.linalg.norm(CAMERA_FROM_TARGET) < 1.0
+    # The tool starts at (0.448, 0.161, 0.87) m in the world, 10 mm above the plate.
+    np.testing.assert_allclose([x, y, z], np.array([0.448, 0.161, 0.87]) + CAMERA_FROM_TARGET,
+                               atol=0.02)
+
+
+def test_meshcat_serves_the_run_live_and_prints_its_url(tmp_path, capsys):
+    from drake_polish.cli import main
+    assert main(["run", "comparison_asg", "--duration", "0.4", "--meshcat",
+                 "--realtime-rate", "0", "--out", str(tmp_path / "live")]) == 0
+    err = capsys.readouterr().err
+    assert "Meshcat: http://localhost:" in err and "live" in err
+    assert (tmp_path / "live" / "recording.html").stat().st_size > 10_000
+    assert main(["run", "comparison_asg", "--meshcat", "--realtime-rate", "-1",
+                 "--out", str(tmp_path / "bad")]) == 2
+
+
 def _short(seed=7, duration=4.0, **faults):
     scenario = shipped("comparison_asg")
     scenario.seed = seed

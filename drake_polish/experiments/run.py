@@ -54,6 +54,9 @@ class RunOptions:
         force: replace an existing results folder.
         progress_stream: where the progress bar goes (None: nowhere).
         plots: write plots/ (a sweep leaves them out: its own plots compare the runs).
+        meshcat: serve a live Meshcat while the run goes (its URL printed to the progress
+            stream), paced at realtime_rate; the recording is written as well.
+        realtime_rate: with meshcat, the pace (1 = real time, 0 = as fast as it goes).
     """
     duration: Optional[float] = None
     recording: bool = True
@@ -61,6 +64,8 @@ class RunOptions:
     force: bool = False
     progress_stream: object = sys.stderr
     plots: bool = True
+    meshcat: bool = False
+    realtime_rate: float = 1.0
 
 
 @dataclasses.dataclass
@@ -220,19 +225,24 @@ def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
 
 def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = None,
                        meshcat=None, progress_stream=sys.stderr,
-                       chunk: float = 0.5) -> SimulationResult:
+                       chunk: float = 0.5, live: bool = False,
+                       realtime_rate: float = 0.0) -> SimulationResult:
     """Builds and simulates `scenario`; returns what it produced. Raises only for a scenario
-    that cannot be built (a failed or interrupted simulation is a result, with its error)."""
+    that cannot be built (a failed or interrupted simulation is a result, with its error).
+
+    live: the meshcat shows the run as it goes (else it only records it, which is cheaper);
+    realtime_rate: the simulator's target pace (0: as fast as it goes)."""
     duration = scenario.duration if duration is None else duration
     built = build_polishing(scenario, meshcat)
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
     built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
+    simulator.set_target_realtime_rate(realtime_rate)
     progress = _Progress(duration, progress_stream)
     if meshcat is not None:
         meshcat.StartRecording(frames_per_second=scenario.recording_fps,
-                               set_visualizations_while_recording=False)
+                               set_visualizations_while_recording=live)
     timer = TickTimer(scenario.controller.period)
     wall0 = time.perf_counter()
     with timer.installed():
@@ -332,10 +342,15 @@ def run_scenario_data(data: dict, source: str, out_dir: Path,
 def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -> dict:
     scenario = loaded.scenario
     meshcat = None
-    if options.recording:
+    if options.recording or options.meshcat:
         from pydrake.geometry import Meshcat
         meshcat = Meshcat()
-    result = simulate_polishing(scenario, options.duration, meshcat, options.progress_stream)
+        if options.meshcat:
+            print(f"Meshcat: {meshcat.web_url()} (live, paced at "
+                  f"{options.realtime_rate:g}x real time)", file=sys.stderr, flush=True)
+    result = simulate_polishing(scenario, options.duration, meshcat, options.progress_stream,
+                                live=options.meshcat,
+                                realtime_rate=options.realtime_rate if options.meshcat else 0.0)
     metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
                                 options.duration)
     if result.times.size > 1:
@@ -346,7 +361,7 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -
                         f"{scenario.name} ({law_label(scenario.controller)})",
                         scenario.controller.force_law == "sliding_mode")
     (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
-    if meshcat is not None:
+    if meshcat is not None and options.recording:
         (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
     if options.graphviz:
         (tmp_dir / "diagram.dot").write_text(result.diagram.GetGraphvizString(max_depth=2))
