@@ -35,7 +35,7 @@ def load_wrench(path):
         from rosbags.rosbag1 import Reader
         from rosbags.typesys import Stores, get_typestore
     except ImportError:
-        sys.exit("rosbags is missing: pip install rosbags")
+        sys.exit("rosbags is missing: python3 -m pip install \".[bag]\" (or rosbags)")
     store = get_typestore(Stores.ROS1_NOETIC)
     stamps, received, wrench = [], [], []
     with Reader(path) as reader:
