@@ -650,8 +650,7 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
                                        key=f"drake-polish-{run.name}-{run.hash}-{time.time_ns()}")
                 futures[future] = run
             progress.update(len(results), failed)
-            from distributed import as_completed
-            for future in as_completed(futures):
+            for future in _as_completed(futures):
                 run = futures[future]
                 try:
                     result = future.result()
@@ -682,6 +681,37 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
         _write_summary(sweep, out_dir, rows)
     return {"total": len(runs), "skipped": skipped, "ran": len(results) - skipped,
             "failed": failed, "wall_s": time.perf_counter() - start, "rows": rows}
+
+
+def _as_completed(futures):
+    """The futures as they finish, with Ctrl-C seen within a quarter second.
+
+    A SIGINT that lands inside Dask's client machinery can be swallowed there (the sweep
+    then ran on to the end); so in the main thread the signal only sets a flag, which this
+    loop turns into KeyboardInterrupt at a point of its own."""
+    import queue
+    import signal
+    import threading
+    finished = queue.Queue()
+    for future in futures:
+        future.add_done_callback(finished.put)
+    interrupted = threading.Event()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda *_: interrupted.set()) if main else None
+    try:
+        for _ in range(len(futures)):
+            while True:
+                if interrupted.is_set():
+                    raise KeyboardInterrupt
+                try:
+                    future = finished.get(timeout=0.25)
+                    break
+                except queue.Empty:
+                    continue
+            yield future
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _write_summary(sweep, out_dir, rows):
