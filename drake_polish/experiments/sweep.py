@@ -531,7 +531,8 @@ def write_plots(sweep: Sweep, rows: List[dict], plot_dir: Path) -> List[Path]:
                 ax.set_xticks(xs, axis.labels)
             ax.set_ylabel(metric)
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
+            if ax.get_legend_handles_labels()[0]:  # no line when no run has the metric
+                ax.legend(fontsize=8)
             ax.set_title(f"{sweep.name}: {metric} (line: mean over seeds; band: min-max)")
             path = plot_dir / f"{metric}.png"
             fig.savefig(path, dpi=110)
