@@ -15,7 +15,7 @@ surface frame at t = 0 (the unloaded plate's top face: z up out of the surface),
 
 import dataclasses
 import functools
-from typing import List, Optional, Tuple  # noqa: F401
+from typing import List, Optional, Tuple
 
 import numpy as np
 from pydrake.math import RigidTransform

@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional
 
+from drake_polish.experiments.report import format_cell
+
 REFERENCE_STEP = 0.001
 TOLERANCES = {"force_rms_error_N": 0.15, "tilt_rms_deg": 0.1, "xy_rms_mm": 0.1}
 GAIN_TOLERANCE = 0.2
@@ -237,15 +239,6 @@ def bench(scenario: str = "comparison_asg", duration: Optional[float] = None,
         return list(pool.map(_bench_one, *zip(*jobs)))
 
 
-def _fmt(value, fmt):
-    if value is None:
-        return "n/a"
-    try:
-        return fmt.format(value)
-    except (ValueError, TypeError):
-        return str(value)
-
-
 def convergence(default: dict, reference: dict) -> List[str]:
     """The tolerances the defaults break against the reference ([] if none)."""
     broken = []
@@ -283,7 +276,7 @@ def report(name: str, runs: List[dict]) -> str:
              f"against {r['plant_step'] * 1e3:g} ms)", "",
              f"| | {d['label']} | {r['label']} | defaults − reference |", "|---|---|---|---|",
              f"| real-time factor | {d['real_time_factor']:.2f} | {r['real_time_factor']:.2f} "
-             f"| × {_fmt(ratio, '{:.2f}')} |",
+             f"| × {format_cell(ratio, '{:.2f}')} |",
              f"| controller tick median (µs) | {d['controller_tick_us_median']:.0f} | "
              f"{r['controller_tick_us_median']:.0f} | |",
              f"| wall time per plant step (µs; split in the proportions of a "
@@ -298,7 +291,7 @@ def report(name: str, runs: List[dict]) -> str:
             dv, rv = dm.get(key), rm.get(key)
             diff = "" if dv is None or rv is None else (
                 f"{dv - rv:+.3f}" if isinstance(dv, float) else f"{dv - rv:+d}")
-            lines.append(f"| {label} | {_fmt(dv, fmt)} | {_fmt(rv, fmt)} | {diff} |")
+            lines.append(f"| {label} | {format_cell(dv, fmt)} | {format_cell(rv, fmt)} | {diff} |")
         dg, rg = dm.get("gain", {}), rm.get("gain", {})
         if dg and rg:
             lines.append(f"| u_z⁺ min / max (m/s) | {dg['min']:.4f} / {dg['max']:.4f} | "

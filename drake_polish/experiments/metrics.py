@@ -101,6 +101,13 @@ def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True) -> Dict[str, fl
     return result
 
 
+def reengagement_indices(engaged) -> np.ndarray:
+    """The samples at which Level 1 engaged again after a lost contact (every rising edge
+    of `engaged` after the first engagement)."""
+    rising = np.flatnonzero(engaged[1:] & ~engaged[:-1]) + 1
+    return rising[rising > np.argmax(engaged)] if engaged.any() else rising[:0]
+
+
 def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None,
                     sliding_mode: bool = True):
     """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
@@ -117,8 +124,7 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
     contact = (times >= t_engaged) if t_engaged is not None else np.zeros_like(engaged)
     if t_abort is not None:
         contact &= times <= t_abort
-    rising = np.flatnonzero(engaged[1:] & ~engaged[:-1]) + 1
-    rising = rising[times[rising] > t_engaged] if t_engaged is not None else rising[:0]
+    rising = reengagement_indices(engaged)
     if t_abort is not None:
         rising = rising[times[rising] <= t_abort]
     result = {"t_engaged": t_engaged, "reengagements": int(rising.size),

@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_polish.experiments.metrics import sliding_mask  # noqa: E402
+from drake_polish.experiments.metrics import reengagement_indices, sliding_mask  # noqa: E402
 
 DARK_BLUE, LIGHT_CYAN, RED = "#1f3f99", "#66d9ef", "#cc2222"
 
@@ -48,15 +48,6 @@ def plot_constraints(times, log, path: Path, title: str, sliding_mode: bool = Tr
     plt.close(fig)
 
 
-def reengagement_times(times, log):
-    """When Level 1 engaged again after a lost contact (s)."""
-    engaged = log["engaged"][0] > 0
-    rising = np.flatnonzero(engaged[1:] & ~engaged[:-1]) + 1
-    if engaged.any():
-        rising = rising[times[rising] > times[np.argmax(engaged)]]
-    return times[rising]
-
-
 def mark_reengagements(ax, times, log, label=True):
     """A dashed line at each re-engagement, and the off-contact spans shaded."""
     engaged = log["engaged"][0] > 0
@@ -68,7 +59,7 @@ def mark_reengagements(ax, times, log, label=True):
         ax.fill_between(times, 0, 1, where=off, transform=ax.get_xaxis_transform(),
                         color="0.6", alpha=0.3, step="post",
                         label="re-approaching" if label else None)
-    for i, t in enumerate(reengagement_times(times, log)):
+    for i, t in enumerate(times[reengagement_indices(engaged)]):
         ax.axvline(t, color="0.3", ls="--", lw=0.8,
                    label="re-engaged" if label and i == 0 else None)
 

@@ -16,7 +16,7 @@ ROWS = [
 ]
 
 
-def _fmt(value, fmt):
+def format_cell(value, fmt):
     if value is None:
         return "n/a"
     try:
@@ -37,8 +37,8 @@ def comparison_table(runs: Dict[str, dict]) -> str:
     for title, data in sections:
         lines.append(f"| **{title}** |" + " |" * len(names))
         for key, label, fmt in ROWS:
-            lines.append(f"| {label} | " + " | ".join(_fmt(data[n].get(key), fmt) for n in names)
-                         + " |")
+            lines.append(f"| {label} | " + " | ".join(format_cell(data[n].get(key), fmt)
+                                                      for n in names) + " |")
         lines.append("| u_z⁺ min / max / final (m/s) | " + " | ".join(
             "{:.4f} / {:.4f} / {:.4f}".format(*(data[n].get("gain", {}).get(k, float("nan"))
                                                 for k in ("min", "max", "final")))
@@ -48,7 +48,7 @@ def comparison_table(runs: Dict[str, dict]) -> str:
                             ("real_time_factor", "real-time factor", "{:.2f}"),
                             ("controller_tick_us_median", "controller tick median (µs)",
                              "{:.0f}")]:
-        lines.append(f"| {label} | " + " | ".join(_fmt(runs[n].get(key), fmt) for n in names)
+        lines.append(f"| {label} | " + " | ".join(format_cell(runs[n].get(key), fmt) for n in names)
                      + " |")
     return "\n".join(lines) + "\n"
 
