@@ -19,6 +19,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from drake_polish.controller import (AddPolishingController, PolishingControllerConfig,
                                      controller_start_pose)
 from drake_polish.scenario import PolishingScenario
+from drake_polish.start import surface_at_start, surface_point_below
 from drake_polish.station import BASE_FRAME, PLATE_MODEL, TCP_FRAME, MakePolishingStation
 from drake_polish.systems.ground_truth import GroundTruth
 from drake_polish.systems.reference import path_xy
@@ -85,7 +86,8 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None) -> Polishing
                     station.GetInputPort("qdot_command"))
 
     truth = builder.AddNamedSystem("ground_truth", GroundTruth(
-        plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL)))
+        plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL),
+        scenario.station.surface()))
     builder.Connect(station.GetOutputPort("body_poses"), truth.GetInputPort("body_poses"))
     builder.Connect(station.GetOutputPort("wrench_true"), truth.GetInputPort("wrench_true"))
 
@@ -126,6 +128,13 @@ def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):
     else:
         taus = np.zeros(2)
     points = np.array([list(path_xy(cfg, center, tau)) + [start_pose[2]] for tau in taus])
+    station = scenario.station
+    X_BS = surface_at_start(station.plate_support, station.part_rest_height())
+    if station.part.curved and X_BS is not None:
+        # On a curved part, the path as the tool meets it: each point's foot on the surface
+        # (along the part's z), 2 mm above it.
+        points = np.array([foot + 0.002 * n for foot, n in (
+            surface_point_below(X_BS, p, station.surface()) for p in points)])
     points_W = np.array([X_W_base @ p for p in points]).T
     if cfg.shape == "point":
         points_W[2, 1] -= 0.02  # a short vertical tick at the point

@@ -162,6 +162,12 @@ def read_scenario_data(path: Path) -> dict:
     if not isinstance(data, dict):
         raise ScenarioError(f"a scenario must be a YAML mapping of keys, got "
                             f"{type(data).__name__}", file=path)
+    # A part's mesh file is named relative to the scenario file that names it.
+    part = (data.get("station") or {}).get("part") if isinstance(data.get("station"), dict) \
+        else None
+    if isinstance(part, dict) and isinstance(part.get("file"), str) \
+            and not Path(part["file"]).is_absolute():
+        part["file"] = str((path.parent / part["file"]).resolve())
     return data
 
 
@@ -360,12 +366,43 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
                    ("controller.level3.q0", scenario.controller.level3.q0)):
         if len(q) != n:
             fail(key, list(q), f"needs {n} joint angles")
+    part_warnings = _check_part(scenario, source)
     _check_start(scenario, source)
     try:
         ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
     except Exception as e:  # Drake raises RuntimeError naming the bad value.
         raise ScenarioError(_first_line(e), file=source, key="simulator") from e
-    return _check_design_rules(scenario, source)
+    return part_warnings + _check_design_rules(scenario, source)
+
+
+def _check_part(scenario: PolishingScenario, source: str) -> List[str]:
+    """The part's shape, and what of the plate support applies to it; a warning for a
+    grid coarser than the part_resolution sweep supports."""
+    from drake_polish.part import FACETS_PER_RADIUS
+    station = scenario.station
+    try:
+        station.part.validate(station.plate_support.half_size)
+        if station.part.curved:
+            station.surface()  # reads a user's mesh
+    except ValueError as e:
+        raise ScenarioError(str(e), file=source, key="station.part") from e
+    if station.part.curved:
+        support = station.plate_support
+        lifted = [k.time for k in support.keyframes if k.lift > 0]
+        if lifted or support.hand.drift_amplitude > 0 or support.hand.sinusoid_amplitude > 0:
+            raise ScenarioError(
+                "a curved part cannot be lifted at a corner nor held by a hand: the hanging-"
+                "sheet model is a flat sheet's (drop the keyframes' lift and "
+                "plate_support.hand, or use station.part.shape: flat)", file=source,
+                key="station.plate_support", value={"lift_at": lifted})
+    part = station.part
+    if part.curved and part.shape != "mesh" and part.resolution is not None \
+            and part.resolution > part.smallest_radius() / FACETS_PER_RADIUS:
+        where = f"{source}: " if source else ""
+        return [f"{where}station.part.resolution {part.resolution:g} m is coarser than the "
+                f"radius / {FACETS_PER_RADIUS:g} = {part.smallest_radius() / FACETS_PER_RADIUS:.4f}"
+                f" m the part_resolution sweep supports: the facets may show in the force"]
+    return []
 
 
 def _check_start(scenario: PolishingScenario, source: str):
@@ -375,7 +412,8 @@ def _check_start(scenario: PolishingScenario, source: str):
     try:
         check_start(initial_positions(station), station.plate_support, station.start,
                     scenario.controller.level1.approach_speed,
-                    computed=station.start.clearance is not None)
+                    computed=station.start.clearance is not None, surface=station.surface(),
+                    height=station.part_rest_height())
     except StartError as e:
         raise ScenarioError(str(e), file=source, key=e.key, value=e.value) from e
 

@@ -21,8 +21,8 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_polish.station import (ARM_MODEL, BASE_FRAME, CELL_DIRECTIVES, TCP_FRAME,
-                                  TOOL_FACE_SIDE, MakeArmPlant, StartConfig, StationConfig,
+from drake_polish.station import (ARM_MODEL, BASE_FRAME, CELL_DIRECTIVES, PLATE_THICKNESS,
+                                  TCP_FRAME, TOOL_FACE_SIDE, MakeArmPlant, StartConfig, StationConfig,
                                   load_cell, plate_rest_pose)
 from drake_polish.systems.plate_support import PlateSupportConfig, support_in_rest
 
@@ -45,16 +45,17 @@ class StartGeometry:
     over_part: bool
 
 
-@functools.lru_cache(maxsize=1)
-def _X_B_rest() -> RigidTransform:
-    """The plate's rest frame in the arm's base frame (the work cell's layout, built once)."""
+@functools.lru_cache(maxsize=8)
+def _X_B_rest(height: float = PLATE_THICKNESS) -> RigidTransform:
+    """The part's rest frame, `height` above the table, in the arm's base frame (the work
+    cell's layout, built once)."""
     plant = MultibodyPlant(0.0)
     load_cell(plant, CELL_DIRECTIVES)
     plant.Finalize()
     context = plant.CreateDefaultContext()
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     X_WB = plant.GetFrameByName(BASE_FRAME, arm).CalcPoseInWorld(context)
-    return X_WB.inverse() @ plate_rest_pose(plant)
+    return X_WB.inverse() @ plate_rest_pose(plant, height)
 
 
 @functools.lru_cache(maxsize=1)
@@ -63,13 +64,15 @@ def _arm():
     return plant, plant.GetFrameByName(TCP_FRAME)
 
 
-def surface_at_start(support: PlateSupportConfig) -> Optional[RigidTransform]:
-    """X_BS at t = 0, or None when the part does not lie flat then (a corner lifted: the
-    surface under the tool is the hanging sheet, which this check does not model)."""
+def surface_at_start(support: PlateSupportConfig,
+                     height: float = PLATE_THICKNESS) -> Optional[RigidTransform]:
+    """X_BS at t = 0 (the part frame, `height` above the table at rest), or None when the
+    part does not lie flat then (a corner lifted: the surface under the tool is the hanging
+    sheet, which this check does not model)."""
     first = min(support.keyframes, key=lambda k: k.time)
     if first.lift > 0:
         return None
-    return _X_B_rest() @ support_in_rest(first.offset, np.radians(first.rpy_deg),
+    return _X_B_rest(height) @ support_in_rest(first.offset, np.radians(first.rpy_deg),
                                          support.pivot)
 
 
@@ -81,9 +84,24 @@ def tcp_pose(q) -> RigidTransform:
     return tcp.CalcPoseInWorld(context)
 
 
-def start_geometry(q, support: PlateSupportConfig) -> Optional[StartGeometry]:
-    """The tool at joint angles q against the part's surface at t = 0 (None: not flat)."""
-    X_BS = surface_at_start(support)
+def _height_above(surface, p_S, iterations: int = 4):
+    """(height, normal): a point's height above a curved surface along the normal at its
+    nearest surface point, and that normal (part frame; fixed-point from the point below).
+    """
+    x, y = surface.clamp(p_S[0], p_S[1])
+    for _ in range(iterations):
+        n = surface.normal(x, y)
+        h = (p_S[0] - x) * n[0] + (p_S[1] - y) * n[1] + (p_S[2] - surface.height(x, y)) * n[2]
+        x, y = surface.clamp(p_S[0] - h * n[0], p_S[1] - h * n[1])
+    return float(h), np.array(n)
+
+
+def start_geometry(q, support: PlateSupportConfig, surface=None,
+                   height: float = PLATE_THICKNESS) -> Optional[StartGeometry]:
+    """The tool at joint angles q against the part's surface at t = 0 (None: not flat).
+    surface: a curved part's (drake_polish.part.Surface; None: the flat plate), its frame
+    `height` above the table at rest."""
+    X_BS = surface_at_start(support, height)
     if X_BS is None:
         return None
     X_BT = tcp_pose(q)
@@ -91,11 +109,17 @@ def start_geometry(q, support: PlateSupportConfig) -> Optional[StartGeometry]:
     z_S, p_S = R_BS[:, 2], X_BS.translation()
     half = TOOL_FACE_SIDE / 2
     corners = [X_BT @ np.array([x, y, 0.0]) for x in (-half, half) for y in (-half, half)]
-    heights = [float(z_S @ (c - p_S)) for c in corners]
     p_ST = R_BS.T @ (X_BT.translation() - p_S)
     axis = X_BT.rotation().matrix()[:, 2]
+    if surface is None:
+        heights = [float(z_S @ (c - p_S)) for c in corners]
+        tcp_height = float(p_ST[2])
+    else:
+        heights = [_height_above(surface, R_BS.T @ (c - p_S))[0] for c in corners]
+        tcp_height, n_S = _height_above(surface, p_ST)
+        z_S = R_BS @ n_S
     tilt = float(np.degrees(np.arccos(np.clip(-axis @ z_S, -1.0, 1.0))))
-    return StartGeometry(lowest=min(heights), tcp=float(p_ST[2]),
+    return StartGeometry(lowest=min(heights), tcp=tcp_height,
                          s_xy=(float(p_ST[0]), float(p_ST[1])), tilt_deg=tilt,
                          over_part=bool(max(abs(p_ST[0]), abs(p_ST[1])) <= support.half_size))
 
@@ -120,10 +144,11 @@ def _culprit(q, support: PlateSupportConfig, computed: bool):
 
 
 def check_start(q, support: PlateSupportConfig, start: StartConfig, approach_speed: float,
-                computed: bool = False) -> Optional[StartGeometry]:
+                computed: bool = False, surface=None,
+                height: float = PLATE_THICKNESS) -> Optional[StartGeometry]:
     """Raises StartError for a start that cannot work; returns the geometry (None: the part
-    does not lie flat at t = 0, nothing checked)."""
-    geometry = start_geometry(q, support)
+    does not lie flat at t = 0, nothing checked). surface, height: as start_geometry's."""
+    geometry = start_geometry(q, support, surface, height)
     if geometry is None:
         return None
     key, value = _culprit(q, support, computed)
@@ -149,15 +174,29 @@ def check_start(q, support: PlateSupportConfig, start: StartConfig, approach_spe
     return geometry
 
 
+def surface_point_below(X_BS: RigidTransform, p_B, surface=None):
+    """(foot, normal) in the base frame: the part's surface point below p_B along the
+    part's z and the surface's outward normal there."""
+    R_BS = X_BS.rotation().matrix()
+    z_S, p_S = R_BS[:, 2], X_BS.translation()
+    p_B = np.asarray(p_B, dtype=float)
+    if surface is None:
+        return p_B - z_S * float(z_S @ (p_B - p_S)), z_S
+    p = R_BS.T @ (p_B - p_S)
+    x, y = surface.clamp(p[0], p[1])
+    return (p_S + R_BS @ np.array([p[0], p[1], surface.height(x, y)]),
+            R_BS @ np.array(surface.normal(x, y)))
+
+
 @functools.lru_cache(maxsize=64)
-def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearance: float):
+def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearance: float,
+                 surface=None):
     from pydrake.multibody.inverse_kinematics import InverseKinematics
     from pydrake.solvers import Solve
     plant, tcp = _arm()
     X_BS = RigidTransform(np.array(X_BS_matrix).reshape(4, 4))
-    z_S, p_S = X_BS.rotation().matrix()[:, 2], X_BS.translation()
-    p_T0 = tcp_pose(q0).translation()
-    foot = p_T0 - z_S * float(z_S @ (p_T0 - p_S))  # the surface point below the TCP
+    # The surface point below the TCP, and the normal the tool is to stand on there.
+    foot, z_S = surface_point_below(X_BS, tcp_pose(q0).translation(), surface)
     target = foot + clearance * z_S
     ik = InverseKinematics(plant)
     q = ik.q()
@@ -175,16 +214,18 @@ def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearanc
     return tuple(float(x) for x in result.GetSolution(q))
 
 
-def solve_start(q0, support: PlateSupportConfig, clearance: float) -> List[float]:
+def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
+                height: float = PLATE_THICKNESS) -> List[float]:
     """q_initial with the tool `clearance` above the surface point below it at q0,
-    perpendicular to the surface (InverseKinematics, the solution closest to q0)."""
-    X_BS = surface_at_start(support)
+    perpendicular to the surface (InverseKinematics, the solution closest to q0).
+    surface, height: as start_geometry's."""
+    X_BS = surface_at_start(support, height)
     if X_BS is None:
         raise StartError("cannot place the tool above a part whose corner is lifted at the "
                          "start (the first keyframe's lift > 0)", "station.start.clearance",
                          clearance)
     q = _solve_start(tuple(float(x) for x in q0),
-                     tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance))
+                     tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance), surface)
     if q is None:
         raise StartError(f"found no joint angles that place the tool {clearance * 1e3:g} mm "
                          f"above the part, perpendicular to it, from station.q_initial",
@@ -197,8 +238,10 @@ def initial_positions(station: StationConfig) -> List[float]:
     when station.start.clearance is set (StartError if none is found)."""
     if station.start.clearance is None:
         return list(station.q_initial)
-    return solve_start(station.q_initial, station.plate_support, station.start.clearance)
+    return solve_start(station.q_initial, station.plate_support, station.start.clearance,
+                       station.surface(), station.part_rest_height())
 
 
 __all__ = ["StartConfig", "StartGeometry", "StartError", "start_geometry", "check_start",
-           "solve_start", "initial_positions", "surface_at_start", "tcp_pose"]
+           "solve_start", "initial_positions", "surface_at_start", "surface_point_below",
+           "tcp_pose"]

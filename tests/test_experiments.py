@@ -256,3 +256,22 @@ def test_without_reengagement_the_same_drop_stops_the_robot(tmp_path_factory):
     assert metrics["status"] == "aborted"
     assert "contact lost after engagement" in metrics["reason"]
     assert 10.4 < metrics["t_abort"] < 11.0
+
+
+@pytest.mark.parametrize("name", ["curved_cylinder", "curved_saddle"])
+def test_on_a_curved_part_the_tool_stays_on_the_local_normal(name, tmp_path_factory):
+    """The shipped curved parts, 9 s (into the circle's first turn): the start is computed
+    on the surface, Level 1 engages, the contact is kept, and the torque constraints keep
+    the tool perpendicular to the curved surface's own normal (within 1 deg) while that
+    normal turns by more than 4 deg against the part's frame under the moving tool."""
+    metrics = run(name, tmp_path_factory, duration=9.0)
+    assert metrics["status"] == "completed", metrics["reason"]
+    assert metrics["t_engaged"] is not None and metrics["t_engaged"] < 4.0
+    assert metrics["contact_fraction"] == 1.0 and metrics["contact_losses"] == 0
+    assert metrics["tilt_max_deg"] < 1.0
+    assert metrics["force_rms_error_N"] < 1.5 and metrics["xy_rms_mm"] < 2.0
+    log = np.load(tmp_path_factory.getbasetemp() / f"{name}0" / name / "log.npz")
+    truth = GroundTruthView(log["truth"])
+    # The tool's axis against the part frame's -z: the surface normal's turn it followed.
+    off_frame = np.degrees(np.arccos(np.clip(-truth.tool_axis_in_plate_z, -1, 1)))
+    assert np.max(off_frame) > 4.0

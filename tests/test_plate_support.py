@@ -193,3 +193,51 @@ def test_bad_hand_and_push_settings_are_refused(change, match):
                                 push=PushConfig(**change.get("push", {})))
     with pytest.raises(ValueError, match=match):
         config.validate()
+
+
+@pytest.fixture(scope="module")
+def curved():
+    """A plant with a cylindrical part (R 0.5 m, axis x), its rest pose and its surface."""
+    from drake_polish.part import PartConfig
+    from drake_polish.station import StationConfig
+    station = StationConfig(part=PartConfig(shape="cylinder", radius=0.5))
+    plant = MultibodyPlant(0.002)
+    load_cell(plant, station=station)
+    plant.Finalize()
+    return plant, plate_rest_pose(plant, station.part_rest_height()), station.surface()
+
+
+def test_a_curved_part_at_rest_is_carried_without_deflection_anywhere(curved):
+    """The point under the tool is on the curved surface (below the part frame's plane):
+    at rest it sits where it rests, whatever its height."""
+    plant, X_rest, surface = curved
+    support = PlateSupport(plant, plant.GetBodyByName("plate"), plant.GetFrameByName("tcp"),
+                           X_rest, PlateSupportConfig(), surface=surface)
+    mass = plant.GetBodyByName("plate").default_mass()
+    for s in [(0.0, 0.0), (0.05, 0.15), (-0.1, -0.12)]:
+        F, state = _evaluate(plant, support, X_rest, tcp_in_plate=s)
+        assert state[8] == pytest.approx(0.0, abs=1e-12)
+        np.testing.assert_allclose(F.translational(), [0, 0, mass * 9.81], atol=1e-9)
+
+
+def test_a_curved_part_pushed_down_feels_the_fixture_at_the_surface_point(curved):
+    plant, X_rest, surface = curved
+    support = PlateSupport(plant, plant.GetBodyByName("plate"), plant.GetFrameByName("tcp"),
+                           X_rest, PlateSupportConfig(), surface=surface)
+    mass = plant.GetBodyByName("plate").default_mass()
+    F, state = _evaluate(plant, support, X_rest @ RigidTransform([0, 0, -0.002]),
+                         tcp_in_plate=(0.0, 0.15))
+    assert F.translational()[2] - mass * 9.81 == pytest.approx(5e3 * 0.002, rel=1e-6)
+    # The 10 N act at (0, 0.15, f(0, 0.15)): the moment about the origin is r × f.
+    assert F.rotational()[0] == pytest.approx(0.15 * 10.0, rel=1e-6)
+    assert state[9:11] == pytest.approx([0.0, 0.15])
+    assert surface.height(0.0, 0.15) < -0.02
+
+
+def test_a_curved_part_cannot_be_lifted_at_a_corner(curved):
+    plant, X_rest, surface = curved
+    lifted = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0), SupportKeyframe(
+        time=1.0, lift=0.05)])
+    with pytest.raises(ValueError, match="curved part cannot be lifted"):
+        PlateSupport(plant, plant.GetBodyByName("plate"), plant.GetFrameByName("tcp"),
+                     X_rest, lifted, surface=surface)

@@ -1,6 +1,7 @@
 """drake_polish.start: the start check and the start computed by inverse kinematics."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -93,3 +94,34 @@ def test_the_cli_refuses_an_intersecting_start_with_one_line(tmp_path, capsys):
     assert len(err) == 1 and "station.plate_support.keyframes[0]" in err[0]
     assert "5.2 mm into the part" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+def _curved(**changes):
+    from drake_polish.part import PartConfig
+    return dataclasses.replace(StationConfig(), part=PartConfig(**changes))
+
+
+def test_a_curved_part_at_the_shipped_start_is_refused_as_intersecting():
+    """A cylindrical part's apex rests 42 mm higher than the flat plate's surface: the
+    paper's q0 puts the tool inside it."""
+    station = _curved(shape="cylinder", radius=0.5)
+    with pytest.raises(StartError, match="into the part") as e:
+        check_start(Q0, station.plate_support, StartConfig(), 0.005,
+                    surface=station.surface(), height=station.part_rest_height())
+    assert e.value.key == "station.q_initial"
+
+
+@pytest.mark.parametrize("changes", [dict(shape="cylinder", radius=0.5),
+                                     dict(shape="saddle", radius=0.6)])
+def test_the_computed_start_on_a_curved_part_stands_on_the_local_normal(changes):
+    station = dataclasses.replace(_curved(**changes), start=StartConfig(clearance=0.01))
+    station.plate_support.keyframes[0].offset = [0.03, -0.06, 0.0]  # off the apex
+    q = initial_positions(station)
+    surface, height = station.surface(), station.part_rest_height()
+    g = start_geometry(q, station.plate_support, surface, height)
+    assert g.tcp == pytest.approx(0.01, abs=1e-4) and g.tilt_deg < 0.02
+    # The TCP is off the apex, where the normal is turned (by 3.4-7 deg).
+    n = surface.normal(*g.s_xy)
+    assert math.degrees(math.acos(n[2])) > 3.0
+    check_start(q, station.plate_support, station.start, 0.005, computed=True,
+                surface=surface, height=height)

@@ -38,11 +38,14 @@ def sliding_mask(phi: np.ndarray, window: int = 2) -> np.ndarray:
     return mask
 
 
-def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.ndarray:
+def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray,
+                       surface=None) -> np.ndarray:
     """|TCP - reference| in the plate plane (m), per sample.
 
     The reference is a 2D point (x_ref, y_ref) of the base frame: its point on the plate is
-    where the vertical through it meets the plate's surface plane.
+    where the vertical through it meets the plate's surface plane, or on a curved part
+    (`surface`, drake_polish.part.Surface) the surface itself; the distance is taken in the
+    part's x, y.
     """
     truth = GroundTruthView(log["truth"])
     p_ref = log["pose_ref"]
@@ -61,6 +64,8 @@ def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray) -> np.n
         denom = float(n @ d)
         t = float(n @ (p_WP - a)) / denom if abs(denom) > 1e-9 else 0.0
         ref_P = R_WP.T @ (a + t * d - p_WP)
+        if surface is not None:
+            ref_P = surface.project_vertical(ref_P, R_WP.T @ d)
         tcp_P = tcp_xy[:, k]
         errors[k] = math.hypot(tcp_P[0] - ref_P[0], tcp_P[1] - ref_P[1])
     return errors
@@ -109,18 +114,18 @@ def reengagement_indices(engaged) -> np.ndarray:
 
 
 def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None,
-                    sliding_mode: bool = True):
+                    sliding_mode: bool = True, surface=None):
     """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
 
     The contact phase starts at engagement (the first sample with Level 1 engaged) and ends
     with the run, or at the supervisor's abort (the safe stop after it is not polishing).
     A contact lost and regained stays inside it (the time off contact counts against the
     contact fraction); `reengagements` counts the engagements after the first and
-    `reengagement_times` says when (s).
+    `reengagement_times` says when (s). surface: a curved part's (xy_errors_in_plate).
     """
     engaged = log["engaged"][0] > 0
     t_engaged = float(times[np.argmax(engaged)]) if engaged.any() else None
-    xy_err = xy_errors_in_plate(log, X_W_base)
+    xy_err = xy_errors_in_plate(log, X_W_base, surface)
     contact = (times >= t_engaged) if t_engaged is not None else np.zeros_like(engaged)
     if t_abort is not None:
         contact &= times <= t_abort

@@ -393,7 +393,8 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
     if result.times.size > 1:
         summary = compute_metrics(result.log, result.times, scenario.controller.level1.fz_ref,
                                   result.X_W_base, scenario.phases, result.t_abort,
-                                  scenario.controller.force_law == "sliding_mode")
+                                  scenario.controller.force_law == "sliding_mode",
+                                  scenario.station.surface())
         metrics["t_engaged"] = summary["t_engaged"]
         metrics["reengagements"] = summary["reengagements"]
         metrics["reengagement_times"] = summary["reengagement_times"]

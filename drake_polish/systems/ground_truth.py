@@ -24,15 +24,19 @@ class GroundTruth(LeafSystem):
 
     Output port `truth` (16, GroundTruthView): the TCP in the plate frame (m); the tool axis z_T in the plate
     frame; the tilt (deg) = the angle between the tool axis and the plate's inward normal
-    (-z_P), 0 when the tool is perpendicular; contact (1 if the noise-free, unfiltered
+    (-z_P), 0 when the tool is perpendicular;
+    on a curved part (`surface`, drake_polish.part.Surface) the normal is the surface's
+    own at the point under the TCP, and tcp_in_plate_z is the TCP's height above the
+    surface along that normal; contact (1 if the noise-free, unfiltered
     sensor force exceeds 0.05 N); that force's normal component (N, the press on the
     plate); the plate's pose in the world (position, quaternion).
     The contact force comes from the sensor's exact reading rather than the plant's contact
     results: reading those between steps would run the contact solver once more per tick.
     """
 
-    def __init__(self, plant, tcp_frame, plate_body):
+    def __init__(self, plant, tcp_frame, plate_body, surface=None):
         super().__init__()
+        self._surface = surface
         self._tool_index = tcp_frame.body().index()
         self._X_ToolTcp = tcp_frame.GetFixedPoseInBodyFrame()
         self._plate_index = plate_body.index()
@@ -49,13 +53,20 @@ class GroundTruth(LeafSystem):
         X_PT = X_WP.InvertAndCompose(X_WT)
         R_PT = X_PT.rotation().matrix()
         z_T = R_PT[:, 2]
-        tilt = math.degrees(math.acos(min(1.0, max(-1.0, -float(z_T[2])))))
+        p_PT = X_PT.translation()
+        n_P = np.array([0.0, 0.0, 1.0])
+        if self._surface is not None:
+            x, y = self._surface.clamp(p_PT[0], p_PT[1])
+            n_P = np.array(self._surface.normal(x, y))
+            p_PT = np.array([p_PT[0], p_PT[1], float(n_P[2] * (
+                p_PT[2] - self._surface.height(x, y)))])
+        tilt = math.degrees(math.acos(min(1.0, max(-1.0, -float(z_T @ n_P)))))
         # The force on the tool from the plate, in the world, along the plate's normal.
         f_T = self._wrench_true.Eval(context)[:3]
         R_WP = X_WP.rotation().matrix()
-        normal_force = -float((X_WT.rotation().matrix() @ f_T) @ R_WP[:, 2])
+        normal_force = -float((X_WT.rotation().matrix() @ f_T) @ (R_WP @ n_P))
         contact = 1.0 if np.linalg.norm(f_T) > CONTACT_FORCE_N else 0.0
         q = X_WP.rotation().ToQuaternion()
         output.SetFromVector(np.concatenate([
-            X_PT.translation(), z_T, [tilt, contact, normal_force], X_WP.translation(),
+            p_PT, z_T, [tilt, contact, normal_force], X_WP.translation(),
             [q.w(), q.x(), q.y(), q.z()]]))

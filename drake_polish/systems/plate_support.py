@@ -29,6 +29,10 @@ The unloaded sheet, and so h(s) and k(s):
   from: a tool circling on a sheet held at one corner meets soft bending on the lifted side
   and the table's stiffness where it pushes the sheet down onto it.
 
+A curved part (drake_polish.part) lies on a fixture of its own shape: s is the point of its
+curved surface under the tool, held to where it rests with k(s) = table_stiffness; such a
+part is never lifted at a corner.
+
 Keyframes (piecewise linear in time) move and tilt the support frame, scale every stiffness,
 and lift the held corner: a scenario changes what the tool feels only through the support,
 never by touching a sensor reading.
@@ -360,10 +364,18 @@ class PlateSupport(LeafSystem):
     """Holds the plate: the table and a hand at one corner (see the module docstring)."""
 
     def __init__(self, plant, plate_body, tcp_frame, X_W_rest: RigidTransform,
-                 config=PlateSupportConfig(), seed: int = 0):
-        """seed: of the hand's random drift (the scenario's seed)."""
+                 config=PlateSupportConfig(), seed: int = 0, surface=None):
+        """seed: of the hand's random drift (the scenario's seed). surface: a curved
+        part's working surface (drake_polish.part.Surface; None = the flat sheet); such a
+        part lies on a fixture of its own shape, k(s) = table_stiffness everywhere, and is
+        never lifted at a corner."""
         super().__init__()
         self._config = config.validate()
+        self._surface = surface
+        if surface is not None and (any(k.lift > 0 for k in config.keyframes)
+                                    or HandMotion(config.hand, seed).active):
+            raise ValueError("plate support: a curved part cannot be lifted at a corner "
+                             "(the hanging-sheet model is a flat sheet's)")
         self._hand = HandMotion(config.hand, seed)
         self._push = config.push if config.push.speed > 0 else None
         self._plate_index = plate_body.index()
@@ -469,8 +481,12 @@ class PlateSupport(LeafSystem):
                   X_WT[1][0] * p[0] + X_WT[1][1] * p[1] + X_WT[1][2] * p[2] + X_WT[1][3],
                   X_WT[2][0] * p[0] + X_WT[2][1] * p[1] + X_WT[2][2] * p[2] + X_WT[2][3])
         s_P = _mat_t_vec(R_WP, _sub(p_WTcp, p_WP))
-        half = cfg.half_size
-        s_P = (min(max(s_P[0], -half), half), min(max(s_P[1], -half), half), 0.0)
+        if self._surface is None:
+            half = cfg.half_size
+            s_P = (min(max(s_P[0], -half), half), min(max(s_P[1], -half), half), 0.0)
+        else:  # the point of the curved surface under the tool
+            x, y = self._surface.clamp(s_P[0], s_P[1])
+            s_P = (x, y, self._surface.height(x, y))
         r_W = _mat_vec(R_WP, s_P)
         p_Ws = _add(p_WP, r_W)
         v_Ws = _add(v_WP, _cross(w_WP, r_W))
@@ -480,7 +496,8 @@ class PlateSupport(LeafSystem):
         xi = s_P[0] * dx + s_P[1] * dy - (self._corner_distance - cfg.free_span)
         h, dh_dxi, k_hang = hanging_sheet(xi, lift, cfg, scale)
         k_table = cfg.table_stiffness * scale
-        u = h - _dot(z_S, _sub(p_Ws, p_WS))
+        # Its rest position is p_WS + R_WS·s_P; z_S·(R_WS·s_P) = s_P[2] (z_S is R_WS's z).
+        u = h - _dot(z_S, _sub(p_Ws, p_WS)) + s_P[2]
         u_dot = -_dot(z_S, v_Ws)
         if k_hang > 0:
             bottomed = u > h
