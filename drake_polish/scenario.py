@@ -385,7 +385,11 @@ def _check_part(scenario: PolishingScenario, source: str) -> List[str]:
         if station.part.curved:
             station.surface()  # reads a user's mesh
     except ValueError as e:
-        raise ScenarioError(str(e), file=source, key="station.part") from e
+        # The part's messages start with the key they are about: name it once.
+        key, _, why = str(e).partition(" ")
+        if not key.startswith("station.part."):
+            key, why = "station.part", str(e)
+        raise ScenarioError(why, file=source, key=key.rstrip(":")) from e
     if station.part.curved:
         support = station.plate_support
         lifted = [k.time for k in support.keyframes if k.lift > 0]

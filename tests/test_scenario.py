@@ -116,10 +116,9 @@ BAD = {
     "list_for_a_number": ("station: {plant: {time_step: [1]}}\n",
                           "station.plant.time_step: [1] should be a number"),
     "unknown_kind": ("kind: welding\n", "kind: 'welding' is not a scenario kind"),
-    "part_shape": ("station: {part: {shape: cone}}\n", "station.part: station.part.shape must "
-                   "be one of"),
+    "part_shape": ("station: {part: {shape: cone}}\n", "station.part.shape: must be one of"),
     "part_radius": ("station: {part: {shape: sphere, radius: 0.2}, start: {clearance: 0.01}}\n",
-                    "station.part: station.part.radius 0.2 m is too small"),
+                    "station.part.radius: 0.2 m is too small"),
     "part_file": ("station: {part: {shape: mesh, file: nowhere.obj}}\n",
                   "station.part.file: no such file '"),
     "curved_lifted": ("station:\n  part: {shape: cylinder}\n  start: {clearance: 0.01}\n"

@@ -246,7 +246,8 @@ def test_shipped_sweep_loads_and_checks():
     ("hand_disturbance_baselines", 45), ("hand_disturbance_late_lift", 24),
     ("hand_drift_band", 27),
     ("asg_variants", 75), ("unmodeled_dynamics", 72), ("lift_rate", 9),
-    ("operator_push", 12), ("tilted_starts", 7)])
+    ("operator_push", 12), ("tilted_starts", 7), ("curved_parts", 11),
+    ("part_resolution", 30)])
 def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
     """Every sweep in diagrams/sweeps/ resolves to its grid and each run is a valid
     scenario (nothing is simulated)."""
@@ -264,7 +265,7 @@ def test_every_sweep_file_is_in_the_list_above():
                      "force_laws_faults_ride_through", "hand_disturbance",
                      "hand_disturbance_baselines", "hand_disturbance_late_lift",
                      "hand_drift_band", "asg_variants", "unmodeled_dynamics", "lift_rate", "operator_push",
-                     "tilted_starts"}
+                     "tilted_starts", "curved_parts", "part_resolution"}
 
 
 def test_ctrl_c_keeps_finished_runs_and_resume_continues(tmp_path):
