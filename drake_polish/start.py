@@ -9,8 +9,9 @@ or tilts the part need not find joint angles: `station.start.clearance` computes
 surface point below it, perpendicular to the surface.
 
 Frames: W the work cell's world, B the arm's base (the arm plant's world), S the part's
-surface frame at t = 0 (the unloaded plate's top face: z up out of the surface), T the TCP
-(z out of the tool's face, into the part).
+frame at t = 0 (the unloaded plate's top face, or a curved part's apex: z up out of the
+surface), T the TCP (z out of the tool's face, into the part). On a curved part
+(drake_polish.part.Surface) heights and the tilt are taken along the surface's own normal.
 """
 
 import dataclasses
@@ -22,8 +23,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_polish.station import (ARM_MODEL, BASE_FRAME, CELL_DIRECTIVES, PLATE_THICKNESS,
-                                  TCP_FRAME, TOOL_FACE_SIDE, MakeArmPlant, StartConfig, StationConfig,
-                                  load_cell, plate_rest_pose)
+                                  TCP_FRAME, TOOL_FACE_SIDE, MakeArmPlant, StartConfig,
+                                  StationConfig, load_cell, plate_rest_pose)
 from drake_polish.systems.plate_support import PlateSupportConfig, support_in_rest
 
 
@@ -73,7 +74,7 @@ def surface_at_start(support: PlateSupportConfig,
     if first.lift > 0:
         return None
     return _X_B_rest(height) @ support_in_rest(first.offset, np.radians(first.rpy_deg),
-                                         support.pivot)
+                                               support.pivot)
 
 
 def tcp_pose(q) -> RigidTransform:

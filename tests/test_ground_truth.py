@@ -48,7 +48,8 @@ def test_on_a_curved_part_tilt_and_height_use_the_local_normal():
     angle = math.acos(n[2])  # 11.5 deg about the part's x
     foot = np.array([0.0, y, surface.height(0.0, y)])
     # Perpendicular to the surface there, 1 mm above it: 1 mm high, and tilted only by the
-    # normal's turn over the 0.2 mm the TCP's (x, y) moved (1 mm·sin 11.5°; dθ/dy = 1/(R cos θ)).
+    # normal's turn over the 0.2 mm the TCP's (x, y) moved (1 mm·sin 11.5°;
+    # dθ/dy = 1/(R cos θ)).
     perpendicular = RotationMatrix.MakeXRotation(-angle) @ DOWN
     truth = _truth(station, foot + 0.001 * n, perpendicular)
     assert truth.tilt_deg == pytest.approx(math.degrees(0.001 * n[1] / (0.5 * n[2])), rel=1e-3)

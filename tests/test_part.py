@@ -55,7 +55,8 @@ def test_the_shell_is_a_conforming_positive_mesh_with_an_interior_layer():
     # Volume: a shell of depth d under a sphere's surface of area A holds A·d·(1 - d/R + ...).
     area = sum(0.5 * np.linalg.norm(np.cross(vertices[b] - vertices[a], vertices[c] - vertices[a]))
                for a, b, c in triangles)
-    assert tetrahedra_volumes(points, tets).sum() == pytest.approx(area * 0.02 * (1 - 0.02 / 0.5), rel=0.005)
+    volume = tetrahedra_volumes(points, tets).sum()
+    assert volume == pytest.approx(area * 0.02 * (1 - 0.02 / 0.5), rel=0.005)
     # Conforming: every face is shared by two tetrahedra or lies on the boundary, and the
     # boundary is the top, the bottom (a triangle each) and the side walls (4 per edge).
     faces = {}
@@ -232,3 +233,15 @@ def test_a_grid_coarser_than_the_study_supports_is_warned_about():
     assert any("station.part.resolution 0.016 m is coarser" in w for w in warnings)
     data["station"]["part"]["resolution"] = 0.012
     assert not any("station.part" in w for w in polishing_scenario_from_data(data, "")[1])
+
+
+def test_the_generated_parts_share_the_flat_plates_contact_properties():
+    """CONTACT_PROPERTIES is a copy of models/scene/plate.sdf's: they must not drift apart."""
+    import re
+    from drake_polish.model_paths import models_dir
+    from drake_polish.part import CONTACT_PROPERTIES
+    sdf = (models_dir() / "scene" / "plate.sdf").read_text()
+    for name, value in CONTACT_PROPERTIES.items():
+        found = re.search(rf"<drake:{name}>([^<]+)</drake:{name}>", sdf)
+        assert found and float(found.group(1)) == value, name
+    assert "<size>0.4 0.4 0.02</size>" in sdf  # the depth PartConfig.depth defaults to
