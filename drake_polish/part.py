@@ -19,7 +19,8 @@ diagonal, so the mesh is conforming), each oriented to a positive volume.
 
 Files: the generated .vtk (collision), .obj (visual: the 3 mm sheet) and .sdf (a model
 named `plate`, body `plate`, like the flat plate's) go to a cache folder keyed by the
-part's parameters (DRAKE_POLISH_CACHE, default ~/.cache/drake_polish), written through a
+part's parameters (DRAKE_POLISH_CACHE, default ~/.cache/drake_polish; the temporary folder if
+that cannot be made), written through a
 temporary folder and renamed, so concurrent workers of a sweep never read half a file.
 """
 
@@ -532,14 +533,26 @@ def _generate(config: PartConfig, half_size: float, folder: Path):
     (folder / "part.sdf").write_text(_sdf(*sheet_inertia(vertices, triangles)))
 
 
+def _writable_cache() -> Path:
+    """cache_dir(), or a folder under the system's temporary folder when that cannot be
+    made (a read-only home)."""
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        return folder
+    except OSError:
+        folder = Path(tempfile.gettempdir()) / "drake_polish-cache" / "parts"
+        folder.mkdir(parents=True, exist_ok=True)
+        return folder
+
+
 def part_model_file(config: PartConfig, half_size: float) -> Optional[Path]:
     """The SDF of a curved part, generated once into the cache (None: the flat plate)."""
     if not config.curved:
         return None
-    folder = cache_dir() / _key(config, half_size)
+    folder = _writable_cache() / _key(config, half_size)
     sdf = folder / "part.sdf"
     if not sdf.is_file():
-        folder.parent.mkdir(parents=True, exist_ok=True)
         scratch = Path(tempfile.mkdtemp(prefix=".part-", dir=folder.parent))
         _generate(config, half_size, scratch)
         try:
