@@ -19,9 +19,9 @@ diagonal, so the mesh is conforming), each oriented to a positive volume.
 
 Files: the generated .vtk (collision), .obj (visual: the 3 mm sheet) and .sdf (a model
 named `plate`, body `plate`, like the flat plate's) go to a cache folder keyed by the
-part's parameters (DRAKE_POLISH_CACHE, default ~/.cache/drake_polish; the temporary folder if
-that cannot be made), written through a
-temporary folder and renamed, so concurrent workers of a sweep never read half a file.
+part's parameters (DRAKE_POLISH_CACHE, default ~/.cache/drake_polish; the temporary folder
+if that cannot be made), written through a temporary folder and renamed, so concurrent
+workers of a sweep never read half a file.
 """
 
 import dataclasses
