@@ -29,6 +29,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Optional, Tuple
@@ -84,7 +85,9 @@ class PartConfig:
 
     def smallest_radius(self) -> float:
         """The smallest principal radius of curvature of an analytic shape (m)."""
-        return min(self.radius, self.radius_y if self.radius_y is not None else self.radius)
+        if self.shape == "saddle" and self.radius_y is not None:
+            return min(self.radius, self.radius_y)
+        return self.radius
 
     def grid_resolution(self) -> float:
         """The generated grid's spacing (m): `resolution`, or R_min/25 within [4, 24] mm."""
@@ -124,12 +127,16 @@ class PartConfig:
         if any(not r > 0 for r in radii):
             raise ValueError(f"station.part.radius must be > 0 m, got {radii}")
         # The footprint must lie inside the cylinder or sphere (and keep slopes sane).
+        # (A saddle's slope at the edge is reach/radius: the same bound keeps it under 42°.)
         reach = {"cylinder": half_size, "sphere": half_size * math.sqrt(2),
                  "saddle": half_size}[self.shape]
-        if self.shape != "saddle" and not reach < 0.9 * self.radius:
-            raise ValueError(f"station.part.radius {self.radius:g} m is too small for the "
-                             f"{2 * half_size:g} m footprint: a {self.shape} must reach "
-                             f"{reach:.3f} m from its apex (radius > {reach / 0.9:.3f} m)")
+        if not reach < 0.9 * self.smallest_radius():
+            name = ("radius_y" if self.shape == "saddle" and self.radius_y is not None
+                    and self.radius_y < self.radius else "radius")
+            raise ValueError(f"station.part.{name} {self.smallest_radius():g} m is too small "
+                             f"for the {2 * half_size:g} m footprint: a {self.shape} must "
+                             f"reach {reach:.3f} m from its apex (radius > "
+                             f"{reach / 0.9:.3f} m)")
         return self
 
 
@@ -257,7 +264,7 @@ class MeshSurface(Surface):
 
 
 def vertex_normals(vertices, triangles) -> np.ndarray:
-    """Area-weighted unit vertex normals of a triangle mesh (oriented to +z on average)."""
+    """Area-weighted unit vertex normals of a triangle mesh (on the triangles' winding side)."""
     v, t = np.asarray(vertices, dtype=float), np.asarray(triangles, dtype=int)
     face = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])  # 2·area·normal
     normals = np.zeros_like(v)
@@ -285,26 +292,33 @@ def grid_surface(surface: Surface, resolution: float):
 
 
 def shell_tetrahedra(vertices, triangles, normals, depth: float):
-    """(points, tetrahedra) of the shell: layers at 0, -depth/2, -depth along the normals,
-    each prism split by its vertices' index order, every tetrahedron of positive volume."""
+    """(points, tetrahedra, inverted) of the shell: layers at 0, -depth/2, -depth along the
+    normals, each prism split by its vertices' index order, every tetrahedron oriented to a
+    positive volume. `triangles` must face +z (counter-clockwise seen from above). A prism
+    that is not folded gives its three tetrahedra the sign set by whether sorting its
+    triangle's vertices kept the winding; `inverted` counts those of the other sign (or
+    none): the surface folds within `depth` of itself there."""
     v = np.asarray(vertices, dtype=float)
     n = len(v)
     points = np.vstack([v - k * 0.5 * depth * np.asarray(normals) for k in range(3)])
-    tets = []
+    tets, expected = [], []
     for layer in range(2):
         top, bottom = layer * n, (layer + 1) * n
         for tri in triangles:
-            i, j, k = sorted(int(x) for x in tri)
+            tri = [int(x) for x in tri]
+            i, j, k = sorted(tri)
+            kept = (i, j, k) in ((tri[0], tri[1], tri[2]), (tri[1], tri[2], tri[0]),
+                                 (tri[2], tri[0], tri[1]))
             tets += [(top + i, top + j, top + k, bottom + i),
                      (top + j, top + k, bottom + i, bottom + j),
                      (top + k, bottom + i, bottom + j, bottom + k)]
-    tets = np.array(tets)
-    p = points[tets]
-    volume = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]),
-                       p[:, 3] - p[:, 0])
-    flip = volume < 0
+            expected += [-1.0 if kept else 1.0] * 3
+    tets, expected = np.array(tets), np.array(expected)
+    sign = np.sign(tetrahedra_volumes(points, tets))
+    inverted = int(np.sum(sign != expected))
+    flip = expected < 0
     tets[flip, 1], tets[flip, 2] = tets[flip, 2].copy(), tets[flip, 1].copy()
-    return points, tets
+    return points, tets, inverted
 
 
 def tetrahedra_volumes(points, tets) -> np.ndarray:
@@ -361,26 +375,46 @@ def read_obj(path):
     return np.array(vertices), np.array(triangles)
 
 
-def top_surface(points, tets):
-    """(vertices, triangles) of the tetrahedral mesh's boundary faces whose outward normal
-    points up (the working surface), re-indexed."""
+def top_surface(points, tets, crease_deg: float = 60.0):
+    """(vertices, triangles) of the tetrahedral mesh's working surface, re-indexed: the
+    boundary faces reached from the most level upward-facing one without crossing a crease
+    sharper than `crease_deg` (so that a shell's side walls, square to its surface, stay
+    out however steep the surface is at its edge), wound to face up."""
+    points = np.asarray(points, dtype=float)
     faces = {}
     for tet in tets:
         for drop in range(4):
             face = tuple(int(tet[k]) for k in range(4) if k != drop)
             faces.setdefault(tuple(sorted(face)), []).append((face, int(tet[drop])))
-    top = []
+    boundary, normals = [], []
     for entries in faces.values():
         if len(entries) != 1:
             continue
         (a, b, c), opposite = entries[0]
         normal = np.cross(points[b] - points[a], points[c] - points[a])
-        if normal @ (points[opposite] - points[a]) > 0:
+        if normal @ (points[opposite] - points[a]) > 0:  # outward, away from its tetrahedron
             normal, (b, c) = -normal, (c, b)
-        if normal[2] > 0.5 * np.linalg.norm(normal):
-            top.append((a, b, c))
-    if not top:
+        boundary.append((a, b, c))
+        normals.append(normal / np.linalg.norm(normal))
+    normals = np.array(normals)
+    if not np.any(normals[:, 2] > 0):
         raise ValueError("the tetrahedral mesh has no upward-facing boundary")
+    seed = int(np.argmax(normals[:, 2]))  # the most level face: on the surface, never a wall
+    edges = {}
+    for f, (a, b, c) in enumerate(boundary):
+        for e in ((a, b), (b, c), (c, a)):
+            edges.setdefault((min(e), max(e)), []).append(f)
+    cos_crease = math.cos(math.radians(crease_deg))
+    kept, stack = {seed}, [seed]
+    while stack:
+        f = stack.pop()
+        a, b, c = boundary[f]
+        for e in ((a, b), (b, c), (c, a)):
+            for g in edges[(min(e), max(e))]:
+                if g not in kept and normals[f] @ normals[g] > cos_crease:
+                    kept.add(g)
+                    stack.append(g)
+    top = [boundary[f] for f in sorted(kept)]
     used = np.unique(np.array(top))
     index = {int(k): i for i, k in enumerate(used)}
     return points[used], np.array([[index[k] for k in tri] for tri in top])
@@ -473,11 +507,15 @@ def _sdf(mass, com, inertia, props=CONTACT_PROPERTIES) -> str:
 def _key(config: PartConfig, half_size: float) -> str:
     fields = dataclasses.asdict(config)
     fields["resolution"] = config.grid_resolution() if config.shape != "mesh" else None
-    if config.file:
+    fields["file"] = None
+    if config.shape == "mesh":
         fields["file_sha"] = hashlib.sha256(Path(config.file).read_bytes()).hexdigest()
-        fields["file"] = None
-    fields.update(half_size=half_size, version=1)
+    # This module's own source: a change to the generator never reuses an older mesh.
+    fields.update(half_size=half_size, generator=_GENERATOR_SHA)
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
+
+
+_GENERATOR_SHA = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
 
 
 def cache_dir() -> Path:
@@ -520,50 +558,56 @@ def _generate(config: PartConfig, half_size: float, folder: Path):
         normals = np.array([surface.normal(x, y) for x, y, _ in vertices])
     if config.shape == "mesh" and Path(config.file).suffix.lower() == ".vtk":
         points, tets = read_vtk(config.file)
+        inverted = int(np.sum(tetrahedra_volumes(points, tets) <= 0))
+        why = "Drake needs every tetrahedron of positive volume"
     else:
-        points, tets = shell_tetrahedra(vertices, triangles, normals, config.depth)
-    volumes = tetrahedra_volumes(points, tets)
-    if not np.all(volumes > 0):
-        raise ValueError(f"station.part: {int(np.sum(volumes <= 0))} of {len(tets)} "
-                         f"tetrahedra are degenerate or inverted (the surface folds within "
-                         f"depth {config.depth:g} m of itself: a smaller depth or a larger "
-                         f"radius)")
+        points, tets, inverted = shell_tetrahedra(vertices, triangles, normals, config.depth)
+        why = (f"the surface folds within the shell's depth {config.depth:g} m of itself: "
+               f"a smaller station.part.depth or a gentler surface")
+    if inverted:
+        raise ValueError(f"station.part.{'file' if config.shape == 'mesh' else 'depth'}: "
+                         f"{inverted} of {len(tets)} tetrahedra are inverted or flat ({why})")
     write_vtk(folder / "part.vtk", points, tets)
     (folder / "part.obj").write_text(sheet_obj(vertices, triangles, normals))
     (folder / "part.sdf").write_text(_sdf(*sheet_inertia(vertices, triangles)))
 
 
-def _writable_cache() -> Path:
-    """cache_dir(), or a folder under the system's temporary folder when that cannot be
-    made (a read-only home)."""
-    folder = cache_dir()
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        return folder
-    except OSError:
-        folder = Path(tempfile.gettempdir()) / "drake_polish-cache" / "parts"
-        folder.mkdir(parents=True, exist_ok=True)
-        return folder
+def _scratch_folder():
+    """A new scratch folder beside the cache's entries (the cache, or a per-user folder
+    under the system's temporary folder when the cache cannot be written)."""
+    for parent in (cache_dir(),
+                   Path(tempfile.gettempdir()) / f"drake_polish-cache-{os.getuid()}" / "parts"):
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            return parent, Path(tempfile.mkdtemp(prefix=".part-", dir=parent))
+        except OSError:
+            continue
+    raise OSError(f"cannot write the part cache: {cache_dir()} (set DRAKE_POLISH_CACHE)")
 
 
 def part_model_file(config: PartConfig, half_size: float) -> Optional[Path]:
     """The SDF of a curved part, generated once into the cache (None: the flat plate)."""
     if not config.curved:
         return None
-    folder = _writable_cache() / _key(config, half_size)
-    sdf = folder / "part.sdf"
-    if not sdf.is_file():
-        scratch = Path(tempfile.mkdtemp(prefix=".part-", dir=folder.parent))
+    key = _key(config, half_size)
+    fallback = Path(tempfile.gettempdir()) / f"drake_polish-cache-{os.getuid()}" / "parts"
+    for parent in (cache_dir(), fallback):
+        if (parent / key / "part.sdf").is_file():
+            return parent / key / "part.sdf"
+    parent, scratch = _scratch_folder()
+    folder = parent / key
+    try:
         _generate(config, half_size, scratch)
-        try:
-            scratch.rename(folder)
-        except OSError:  # another process finished it first
-            if not sdf.is_file():
-                raise
-            for f in scratch.iterdir():
-                f.unlink()
-            scratch.rmdir()
-    return sdf
+        scratch.rename(folder)
+    except OSError:
+        if not (folder / "part.sdf").is_file():  # not another process finishing it first
+            shutil.rmtree(scratch, ignore_errors=True)
+            raise
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    shutil.rmtree(scratch, ignore_errors=True)
+    return folder / "part.sdf"
 
 
 def rest_height(config: PartConfig, half_size: float) -> float:

@@ -162,13 +162,19 @@ def read_scenario_data(path: Path) -> dict:
     if not isinstance(data, dict):
         raise ScenarioError(f"a scenario must be a YAML mapping of keys, got "
                             f"{type(data).__name__}", file=path)
-    # A part's mesh file is named relative to the scenario file that names it.
-    part = (data.get("station") or {}).get("part") if isinstance(data.get("station"), dict) \
-        else None
-    if isinstance(part, dict) and isinstance(part.get("file"), str) \
-            and not Path(part["file"]).is_absolute():
-        part["file"] = str((path.parent / part["file"]).resolve())
-    return data
+    return resolve_part_file(data, path.parent)
+
+
+def resolve_part_file(data: dict, folder: Path) -> dict:
+    """Scenario data with a relative station.part.file taken from `folder` (the folder of
+    the file that names it); the data itself is not changed."""
+    station = data.get("station")
+    part = station.get("part") if isinstance(station, dict) else None
+    if not (isinstance(part, dict) and isinstance(part.get("file"), str)
+            and not Path(part["file"]).is_absolute()):
+        return data
+    resolved = dict(part, file=str((Path(folder) / part["file"]).resolve()))
+    return dict(data, station=dict(station, part=resolved))
 
 
 def data_kind(data: dict, source: str = "") -> str:
@@ -378,13 +384,16 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
 def _check_part(scenario: PolishingScenario, source: str) -> List[str]:
     """The part's shape, and what of the plate support applies to it; a warning for a
     grid coarser than the part_resolution sweep supports."""
-    from drake_polish.part import FACETS_PER_RADIUS
+    from drake_polish.part import FACETS_PER_RADIUS, part_model_file
     station = scenario.station
     try:
         station.part.validate(station.plate_support.half_size)
         if station.part.curved:
-            station.surface()  # reads a user's mesh
-    except ValueError as e:
+            # Reads a user's mesh and generates the part (once: it is cached), so that a
+            # part that cannot be made is refused here, not half-way into building.
+            part_model_file(station.part, station.plate_support.half_size)
+            station.surface()
+    except (ValueError, OSError, IndexError) as e:
         # The part's messages start with the key they are about: name it once.
         key, _, why = str(e).partition(" ")
         if not key.startswith("station.part."):

@@ -50,8 +50,8 @@ def test_the_shell_is_a_conforming_positive_mesh_with_an_interior_layer():
     s = AnalyticSurface(PartConfig(shape="sphere", radius=0.5), HALF)
     vertices, triangles = grid_surface(s, 0.05)
     normals = np.array([s.normal(x, y) for x, y, _ in vertices])
-    points, tets = shell_tetrahedra(vertices, triangles, normals, 0.02)
-    assert np.all(tetrahedra_volumes(points, tets) > 0)
+    points, tets, inverted = shell_tetrahedra(vertices, triangles, normals, 0.02)
+    assert inverted == 0 and np.all(tetrahedra_volumes(points, tets) > 0)
     # Volume: a shell of depth d under a sphere's surface of area A holds A·d·(1 - d/R + ...).
     area = sum(0.5 * np.linalg.norm(np.cross(vertices[b] - vertices[a], vertices[c] - vertices[a]))
                for a, b, c in triangles)
@@ -76,7 +76,7 @@ def test_vtk_round_trip_and_its_top_surface_is_the_working_surface(tmp_path):
     s = AnalyticSurface(PartConfig(shape="cylinder", radius=0.5), HALF)
     vertices, triangles = grid_surface(s, 0.04)
     normals = np.array([s.normal(x, y) for x, y, _ in vertices])
-    points, tets = shell_tetrahedra(vertices, triangles, normals, 0.02)
+    points, tets, _ = shell_tetrahedra(vertices, triangles, normals, 0.02)
     write_vtk(tmp_path / "p.vtk", points, tets)
     points2, tets2 = read_vtk(tmp_path / "p.vtk")
     np.testing.assert_allclose(points2, points, atol=1e-9)
@@ -203,7 +203,7 @@ def test_a_scenario_with_a_users_mesh_file_engages_on_it(suffix, tmp_path):
             + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in triangles))
     else:
         normals = np.array([analytic.normal(x, y) for x, y, _ in vertices])
-        write_vtk(tmp_path / "hood.vtk", *shell_tetrahedra(vertices, triangles, normals, 0.02))
+        write_vtk(tmp_path / "hood.vtk", *shell_tetrahedra(vertices, triangles, normals, 0.02)[:2])
     scenario_file = tmp_path / "hood.yaml"
     scenario_file.write_text(f"name: hood\nstation:\n  part: {{shape: mesh, file: hood{suffix}}}\n"
                              f"  start: {{clearance: 0.01}}\n")
@@ -245,3 +245,52 @@ def test_the_generated_parts_share_the_flat_plates_contact_properties():
         found = re.search(rf"<drake:{name}>([^<]+)</drake:{name}>", sdf)
         assert found and float(found.group(1)) == value, name
     assert "<size>0.4 0.4 0.02</size>" in sdf  # the depth PartConfig.depth defaults to
+
+
+def test_a_shell_folding_within_its_depth_is_refused(tmp_path, monkeypatch):
+    """A trough of 0.25 m with a 0.3 m deep shell: the inner layers cross the axis and the
+    prisms turn inside out there; the count says how many, and nothing is cached."""
+    monkeypatch.setenv("DRAKE_POLISH_CACHE", str(tmp_path))
+    s = AnalyticSurface(PartConfig(shape="cylinder", radius=0.25), HALF)
+    vertices, triangles = grid_surface(s, 0.02)
+    normals = np.array([s.normal(x, y) for x, y, _ in vertices])
+    assert shell_tetrahedra(vertices, triangles, normals, 0.3)[2] > 0
+    assert shell_tetrahedra(vertices, triangles, normals, 0.02)[2] == 0
+    with pytest.raises(ValueError, match="station.part.depth: .* tetrahedra are inverted"):
+        part_model_file(PartConfig(shape="cylinder", radius=0.25, depth=0.3), HALF)
+    assert list((tmp_path / "parts").iterdir()) == []  # the scratch folder removed
+
+
+def test_the_top_of_a_steep_troughs_mesh_leaves_its_side_walls_out():
+    """A trough of 0.3 m: at its edges the surface slopes 42°, and the walls square to it
+    face up by 48°; the working surface read back is the surface alone."""
+    config = PartConfig(shape="cylinder", radius=0.3, convex=False)
+    s = AnalyticSurface(config, HALF)
+    vertices, triangles = grid_surface(s, 0.02)
+    normals = np.array([s.normal(x, y) for x, y, _ in vertices])
+    top_v, top_t = top_surface(*shell_tetrahedra(vertices, triangles, normals, 0.02)[:2])
+    assert len(top_t) == len(triangles)
+    mesh = MeshSurface(top_v, top_t)
+    assert mesh.bounds == pytest.approx(s.bounds)
+    assert np.dot(mesh.normal(0.0, -0.195), s.normal(0.0, -0.195)) > 0.999
+
+
+def test_a_sweep_names_a_part_file_relative_to_itself(tmp_path, monkeypatch):
+    """A sweep beside its mesh, loaded from another folder: the axis' relative file is the
+    sweep file's neighbour."""
+    from drake_polish.experiments.sweep import check_runs, load_sweep
+    analytic = AnalyticSurface(PartConfig(shape="cylinder", radius=0.8), HALF)
+    vertices, triangles = grid_surface(analytic, 0.02)
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "hood.obj").write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in vertices)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in triangles))
+    (folder / "hoods.yaml").write_text(
+        "kind: sweep\nname: hoods\nbase: curved_cylinder\naxes:\n  part:\n"
+        "    hood: {station: {part: {shape: mesh, file: hood.obj}}}\n")
+    monkeypatch.chdir(tmp_path)
+    sweep = load_sweep(folder / "hoods.yaml")
+    runs = sweep.runs()
+    assert runs[0].data["station"]["part"]["file"] == str(folder / "hood.obj")
+    check_runs(sweep, runs)

@@ -102,12 +102,15 @@ class Sweep:
 
     def runs(self, duration: Optional[float] = None) -> List[SweepRun]:
         """Every combination of every axis' entries (the first axis varies slowest)."""
+        from drake_polish.scenario import resolve_part_file
         runs, names = [], set()
         base = merge(self.base_data, self.overrides)
         for combination in itertools.product(*[range(len(a.labels)) for a in self.axes]):
             data = base
             for axis, i in zip(self.axes, combination):
                 data = merge(data, axis.settings[i])
+            # A part's file named by the overrides or an axis: relative to the sweep file.
+            data = resolve_part_file(data, Path(self.source).parent)
             if duration is not None:
                 data = merge(data, {"duration": float(duration)})
             labels = {a.name: a.labels[i] for a, i in zip(self.axes, combination)}
@@ -250,11 +253,12 @@ def check_runs(sweep: Sweep, runs: List[SweepRun]) -> None:
     """Types and checks every run like a scenario file; the first that cannot run raises a
     ScenarioError naming the sweep file, the axis, the value and the key."""
     from drake_polish.experiments.scenarios import scenario_from_data
+    from drake_polish.scenario import resolve_part_file
     base = merge(sweep.base_data, sweep.overrides)
 
     def check(data, where):
         try:
-            scenario_from_data(data, "")
+            scenario_from_data(resolve_part_file(data, Path(sweep.source).parent), "")
         except ScenarioError as error:
             message = f"{where}: " + (f"{error.key}: " if error.key else "") + error.reason
             raise ScenarioError(message, file=sweep.source, key=None,
