@@ -25,6 +25,7 @@ workers of a sweep never read half a file.
 """
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -159,6 +160,24 @@ class Surface:
         """(x, y) clamped to the footprint."""
         x0, x1, y0, y1 = self.bounds
         return min(max(x, x0), x1), min(max(y, y0), y1)
+
+    def height_above(self, p, iterations: int = 4):
+        """(height, normal): point p's height above the surface along the normal at its
+        nearest surface point, and that normal (part frame; fixed-point iteration from the
+        point below p; one iteration: along the normal at the point below p)."""
+        x, y = self.clamp(p[0], p[1])
+        for _ in range(iterations):
+            n = self.normal(x, y)
+            h = (p[0] - x) * n[0] + (p[1] - y) * n[1] + (p[2] - self.height(x, y)) * n[2]
+            x, y = self.clamp(p[0] - h * n[0], p[1] - h * n[1])
+        return float(h), n
+
+    @functools.cached_property
+    def lowest(self) -> float:
+        """The surface's lowest height over its footprint (m; sampled on a 41 x 41 grid)."""
+        x0, x1, y0, y1 = self.bounds
+        return float(min(self.height(x, y) for x in np.linspace(x0, x1, 41)
+                         for y in np.linspace(y0, y1, 41)))
 
     def project_vertical(self, a, d, iterations: int = 8):
         """The point where the line a + t·d (part frame, d not horizontal) meets the
@@ -572,11 +591,17 @@ def _generate(config: PartConfig, half_size: float, folder: Path):
     (folder / "part.sdf").write_text(_sdf(*sheet_inertia(vertices, triangles)))
 
 
+def _cache_parents():
+    """Where parts are cached: cache_dir(), else (not writable) a per-user folder under the
+    system's temporary folder."""
+    return (cache_dir(),
+            Path(tempfile.gettempdir()) / f"drake_polish-cache-{os.getuid()}" / "parts")
+
+
 def _scratch_folder():
-    """A new scratch folder beside the cache's entries (the cache, or a per-user folder
-    under the system's temporary folder when the cache cannot be written)."""
-    for parent in (cache_dir(),
-                   Path(tempfile.gettempdir()) / f"drake_polish-cache-{os.getuid()}" / "parts"):
+    """A new scratch folder beside the cache's entries (the first of _cache_parents that
+    can be written)."""
+    for parent in _cache_parents():
         try:
             parent.mkdir(parents=True, exist_ok=True)
             return parent, Path(tempfile.mkdtemp(prefix=".part-", dir=parent))
@@ -590,8 +615,7 @@ def part_model_file(config: PartConfig, half_size: float) -> Optional[Path]:
     if not config.curved:
         return None
     key = _key(config, half_size)
-    fallback = Path(tempfile.gettempdir()) / f"drake_polish-cache-{os.getuid()}" / "parts"
-    for parent in (cache_dir(), fallback):
+    for parent in _cache_parents():
         if (parent / key / "part.sdf").is_file():
             return parent / key / "part.sdf"
     parent, scratch = _scratch_folder()
@@ -614,12 +638,7 @@ def rest_height(config: PartConfig, half_size: float) -> float:
     """How high the part frame (the apex) sits above the table at rest (m): the sheet's
     lowest point on the table."""
     surface = part_surface(config, half_size)
-    if surface is None:
-        return SHEET_THICKNESS
-    x0, x1, y0, y1 = surface.bounds
-    lowest = min(surface.height(x, y) for x in np.linspace(x0, x1, 41)
-                 for y in np.linspace(y0, y1, 41))
-    return SHEET_THICKNESS - lowest
+    return SHEET_THICKNESS if surface is None else SHEET_THICKNESS - surface.lowest
 
 
 __all__ = ["PART_SHAPES", "PartConfig", "Surface", "AnalyticSurface", "MeshSurface",

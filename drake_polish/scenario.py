@@ -401,8 +401,8 @@ def _check_part(scenario: PolishingScenario, source: str) -> List[str]:
         raise ScenarioError(why, file=source, key=key.rstrip(":")) from e
     if station.part.curved:
         support = station.plate_support
-        lifted = [k.time for k in support.keyframes if k.lift > 0]
-        if lifted or support.hand.drift_amplitude > 0 or support.hand.sinusoid_amplitude > 0:
+        if support.corner_held():
+            lifted = [k.time for k in support.keyframes if k.lift > 0]
             raise ScenarioError(
                 "a curved part cannot be lifted at a corner nor held by a hand: the hanging-"
                 "sheet model is a flat sheet's (drop the keyframes' lift and "

@@ -85,18 +85,6 @@ def tcp_pose(q) -> RigidTransform:
     return tcp.CalcPoseInWorld(context)
 
 
-def _height_above(surface, p_S, iterations: int = 4):
-    """(height, normal): a point's height above a curved surface along the normal at its
-    nearest surface point, and that normal (part frame; fixed-point from the point below).
-    """
-    x, y = surface.clamp(p_S[0], p_S[1])
-    for _ in range(iterations):
-        n = surface.normal(x, y)
-        h = (p_S[0] - x) * n[0] + (p_S[1] - y) * n[1] + (p_S[2] - surface.height(x, y)) * n[2]
-        x, y = surface.clamp(p_S[0] - h * n[0], p_S[1] - h * n[1])
-    return float(h), np.array(n)
-
-
 def start_geometry(q, support: PlateSupportConfig, surface=None,
                    height: float = PLATE_THICKNESS) -> Optional[StartGeometry]:
     """The tool at joint angles q against the part's surface at t = 0 (None: not flat).
@@ -116,9 +104,9 @@ def start_geometry(q, support: PlateSupportConfig, surface=None,
         heights = [float(z_S @ (c - p_S)) for c in corners]
         tcp_height = float(p_ST[2])
     else:
-        heights = [_height_above(surface, R_BS.T @ (c - p_S))[0] for c in corners]
-        tcp_height, n_S = _height_above(surface, p_ST)
-        z_S = R_BS @ n_S
+        heights = [surface.height_above(R_BS.T @ (c - p_S))[0] for c in corners]
+        tcp_height, n_S = surface.height_above(p_ST)
+        z_S = R_BS @ np.array(n_S)
     tilt = float(np.degrees(np.arccos(np.clip(-axis @ z_S, -1.0, 1.0))))
     return StartGeometry(lowest=min(heights), tcp=tcp_height,
                          s_xy=(float(p_ST[0]), float(p_ST[1])), tilt_deg=tilt,

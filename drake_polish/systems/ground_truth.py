@@ -56,10 +56,11 @@ class GroundTruth(LeafSystem):
         p_PT = X_PT.translation()
         n_P = np.array([0.0, 0.0, 1.0])
         if self._surface is not None:
-            x, y = self._surface.clamp(p_PT[0], p_PT[1])
-            n_P = np.array(self._surface.normal(x, y))
-            p_PT = np.array([p_PT[0], p_PT[1], float(n_P[2] * (
-                p_PT[2] - self._surface.height(x, y)))])
+            # Along the normal at the point below the TCP (one iteration: it runs every tick,
+            # and in contact the TCP is within a millimetre of the surface).
+            height, n = self._surface.height_above(p_PT, iterations=1)
+            n_P = np.array(n)
+            p_PT = np.array([p_PT[0], p_PT[1], height])
         tilt = math.degrees(math.acos(min(1.0, max(-1.0, -float(z_T @ n_P)))))
         # The force on the tool from the plate, in the world, along the plate's normal.
         f_T = self._wrench_true.Eval(context)[:3]

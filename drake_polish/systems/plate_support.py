@@ -216,6 +216,11 @@ class PlateSupportConfig:
     hand: HandMotionConfig = dataclasses.field(default_factory=HandMotionConfig)
     push: PushConfig = dataclasses.field(default_factory=PushConfig)
 
+    def corner_held(self) -> bool:
+        """Whether a corner is ever lifted or moved by the hand (the hanging-sheet model)."""
+        return (any(k.lift > 0 for k in self.keyframes) or self.hand.drift_amplitude > 0
+                or self.hand.sinusoid_amplitude > 0)
+
     def validate(self):
         self.hand.validate()
         self.push.validate()
@@ -372,8 +377,7 @@ class PlateSupport(LeafSystem):
         super().__init__()
         self._config = config.validate()
         self._surface = surface
-        if surface is not None and (any(k.lift > 0 for k in config.keyframes)
-                                    or HandMotion(config.hand, seed).active):
+        if surface is not None and config.corner_held():
             raise ValueError("plate support: a curved part cannot be lifted at a corner "
                              "(the hanging-sheet model is a flat sheet's)")
         self._hand = HandMotion(config.hand, seed)
