@@ -27,11 +27,6 @@ COMPARISON = ("comparison_fsg", "comparison_asg", "comparison_admittance", "comp
               "comparison_impedance")
 
 
-def packaged_scenarios_dir() -> Path:
-    from drake_polish.experiments.scenarios import packaged_scenarios_dir as shipped
-    return shipped()
-
-
 def resolve_scenario(name: str) -> Path:
     """A scenario path as given, or the name of one shipped in diagrams/."""
     from drake_polish.experiments.scenarios import resolve_scenario as resolve
@@ -39,8 +34,10 @@ def resolve_scenario(name: str) -> Path:
 
 
 def cmd_run(args) -> int:
-    from drake_polish.experiments.run import RunOptions, run_scenario
-    from drake_polish.experiments.scenarios import load_scenario
+    from drake_polish.experiments.batch import run_batch
+    from drake_polish.experiments.report import write_comparison
+    from drake_polish.experiments.run import RunOptions
+    from drake_polish.experiments.scenarios import load_scenario, prepare_scenario
     names = args.scenarios or list(COMPARISON)
     paths = [resolve_scenario(n) for n in names]
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
@@ -55,61 +52,26 @@ def cmd_run(args) -> int:
             if target.exists():
                 raise UsageError("exists; choose another --out or pass --force to replace it",
                                  file=target)
-    # Every scenario is checked before the first one runs.
-    loaded = [load_scenario(path) for path in paths]
     if not (args.realtime_rate >= 0 and math.isfinite(args.realtime_rate)):
         raise UsageError(f"{args.realtime_rate} must be a finite number >= 0 (0: as fast as "
                          f"it goes)", key="--realtime-rate", value=args.realtime_rate)
-    options = RunOptions(duration=args.duration, recording=not args.no_recording,
-                         graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
-                         realtime_rate=args.realtime_rate)
     jobs = args.jobs if args.jobs is not None else min(len(paths), os.cpu_count() or 1)
     if jobs < 1:
         raise UsageError(f"{jobs} must be a whole number >= 1", key="--jobs", value=jobs)
-    if args.meshcat:
-        jobs = 1  # one live viewer at a time, each run in this process
-    results = {}
-    if jobs == 1 or len(paths) == 1:
-        for path, scenario, target in zip(paths, loaded, targets):
-            print(f"{path} -> {target}", file=sys.stderr)
-            results[path.stem] = (run_scenario(scenario, target, options), target)
-    else:
-        results = _run_in_parallel(paths, loaded, targets, options, jobs)
+    # Every scenario is checked and prepared (its part, its start) before the first runs.
+    loaded = [prepare_scenario(load_scenario(path)) for path in paths]
+    options = RunOptions(duration=args.duration, recording=not args.no_recording,
+                         graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
+                         realtime_rate=args.realtime_rate)
+    if args.meshcat or args.graphviz:
+        jobs = 1  # one live viewer at a time; the graph is of the diagram in this process
+    results = run_batch(paths, loaded, targets, options, jobs)
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")
     if not args.scenarios:
-        from drake_polish.experiments.report import write_comparison
         table = write_comparison({n: m for n, (m, _) in results.items()}, out / "comparison.md")
         print(table)
     return 0
-
-
-def _run_in_parallel(paths, loaded, targets, options, jobs):
-    """The scenarios in `jobs` processes (one run per core); a line as each one ends."""
-    import concurrent.futures
-    import dataclasses
-    import multiprocessing
-    import time
-    from drake_polish.experiments.run import run_scenario_data
-    from drake_polish.scenario import read_scenario_data
-    quiet = dataclasses.replace(options, progress_stream=None)
-    start = time.perf_counter()
-    results = {}
-    context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        futures = {}
-        for path, scenario, target in zip(paths, loaded, targets):
-            print(f"{path} -> {target}", file=sys.stderr)
-            futures[pool.submit(run_scenario_data, read_scenario_data(path), str(path),
-                                target, quiet)] = (path, target)
-        for future in concurrent.futures.as_completed(futures):
-            path, target = futures[future]
-            metrics = future.result()
-            print(f"  {path.stem}: {metrics.get('status', 'completed')} after "
-                  f"{time.perf_counter() - start:.1f} s (real-time factor "
-                  f"{metrics.get('real_time_factor') or float('nan'):.2f})", file=sys.stderr)
-            results[path.stem] = (metrics, target)
-    return {path.stem: results[path.stem] for path in paths}
 
 
 def cmd_fk(args) -> int:
@@ -132,21 +94,10 @@ def cmd_fk(args) -> int:
     return 0
 
 
-def _resolve_sweep(name: str) -> Path:
-    """A sweep file as given, or the name of one shipped in diagrams/sweeps/."""
-    path = Path(name)
-    if path.is_file():
-        return path
-    shipped = packaged_scenarios_dir() / "sweeps"
-    for candidate in (shipped / name, shipped / f"{name}.yaml"):
-        if candidate.is_file():
-            return candidate
-    names = ", ".join(sorted(p.stem for p in shipped.glob("*.yaml")))
-    raise UsageError(f"no such sweep file (shipped sweeps: {names})", file=name)
-
-
 def cmd_sweep(args) -> int:
-    from drake_polish.experiments.sweep import SweepOptions, load_sweep, run_sweep
+    from drake_polish.experiments.scenarios import resolve_sweep
+    from drake_polish.experiments.sweep import SweepOptions, run_sweep
+    from drake_polish.experiments.sweep_spec import load_sweep
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
         raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
                          value=args.duration)
@@ -156,7 +107,7 @@ def cmd_sweep(args) -> int:
     if args.scheduler and args.workers is not None:
         raise UsageError("--workers sizes the local cluster; with --scheduler the cluster's "
                          "own workers run the sweep", key="--workers")
-    sweep = load_sweep(_resolve_sweep(args.sweep))
+    sweep = load_sweep(resolve_sweep(args.sweep))
     out = Path(args.out) if args.out else Path("results") / sweep.name
     summary = run_sweep(sweep, out, SweepOptions(
         workers=args.workers, scheduler=args.scheduler, resume=args.resume, force=args.force,

@@ -32,24 +32,99 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay, PassThrough,
                                         RandomSource, ZeroOrderHold)
 
+from drake_polish.cell import BASE_FRAME, TCP_FRAME, MakeArmPlant, arm_joints, arm_limits
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.core.levels import LEVEL1_JN_ROWS
-from drake_polish.scenario import ControllerConfig, PolishingScenario
-from drake_polish.start import initial_positions
-from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant, arm_joints, arm_limits
-from drake_polish.systems.admittance_force_task import AdmittanceForceTask
-from drake_polish.systems.force_filter import ForceSensorFilter
-from drake_polish.systems.home_task import HomeConfigurationTask
+from drake_polish.core.switching_gains import SwitchingGainConfig, make_gain_law
+from drake_polish.errors import prefixed, require
+from drake_polish.systems.admittance_force_task import (AdmittanceForceTask,
+                                                        AdmittanceForceTaskConfig,
+                                                        impedance_config)
+from drake_polish.systems.force_filter import ForceSensorFilter, ForceSensorFilterConfig
+from drake_polish.systems.home_task import HomeConfigurationTask, HomeConfigurationTaskConfig
 from drake_polish.systems.kinematics import ToolKinematics
-from drake_polish.systems.pi_force_task import PIForceTask
+from drake_polish.systems.pi_force_task import PIForceTask, PIForceTaskConfig
 from drake_polish.systems.reference import ReferencePath, ReferencePathConfig
 from drake_polish.systems.sensor_faults import FaultsConfig, SensorFaults
-from drake_polish.systems.sliding_mode_task import SlidingModeForceTask
+from drake_polish.systems.sliding_mode_task import (SlidingModeForceTask,
+                                                    SlidingModeForceTaskConfig)
 from drake_polish.systems.supervisor import Supervisor, SupervisorConfig
 from drake_polish.systems.switching_gain_adapter import SwitchingGainAdapter
 from drake_polish.systems.task_priority_solver import TaskPrioritySolver
-from drake_polish.systems.tracking_task import TrackingTask
+from drake_polish.systems.tracking_task import TrackingTask, TrackingTaskConfig
 from drake_polish.systems.velocity_integrator import VelocityCommandIntegrator
+
+# Level 1's laws (controller.force_law), and how reports name them (the sliding mode by its
+# switching-gain law: FSG, M1-M5, EQ).
+FORCE_LAWS = ("sliding_mode", "pi", "admittance", "impedance")
+BASELINE_LABELS = {"pi": "PI", "admittance": "admittance", "impedance": "impedance"}
+
+
+@dataclasses.dataclass
+class ControllerConfig:
+    """The paper's controller (Fig. 1) and how it talks to the robot (a scenario's
+    `controller:`).
+
+    Attributes:
+        period: Ts (s), the period of every control system; a whole multiple of the plant
+            step.
+        sensor_filter: the 73 Hz first-order filter (it runs at the sensor's rate: the
+            plant step in simulation).
+        force_law: Level 1's law once engaged: "sliding_mode" (the paper's; FSG and every
+            ASG law, by `switching_gain`), or a baseline: "pi", "admittance", "impedance".
+        level1: what every force law shares: Kc, Fz,ref, the sign convention, the approach
+            phase and engagement (and Kc is every law's bandwidth budget, 1/Kc).
+        switching_gain: the switching-gain law (FSG, M1-M5) of the sliding mode.
+        pi: the PI baseline's gains (force_law "pi").
+        admittance: the admittance baseline's (force_law "admittance").
+        impedance: the impedance baseline's, an admittance with a virtual spring
+            (force_law "impedance").
+        level2: reference tracking.
+        level3: the pull toward the home configuration.
+        rcond: relative tolerance of the pseudoinverses (Section 7: 0.01).
+        allow_design_rule_violations: accept a configuration that breaks Section 6's
+            frequency rules, with a warning, instead of refusing it.
+    """
+    period: float = 0.02
+    sensor_filter: ForceSensorFilterConfig = dataclasses.field(
+        default_factory=ForceSensorFilterConfig)
+    force_law: str = "sliding_mode"
+    level1: SlidingModeForceTaskConfig = dataclasses.field(
+        default_factory=SlidingModeForceTaskConfig)
+    switching_gain: SwitchingGainConfig = dataclasses.field(default_factory=SwitchingGainConfig)
+    pi: PIForceTaskConfig = dataclasses.field(default_factory=PIForceTaskConfig)
+    admittance: AdmittanceForceTaskConfig = dataclasses.field(
+        default_factory=AdmittanceForceTaskConfig)
+    impedance: AdmittanceForceTaskConfig = dataclasses.field(default_factory=impedance_config)
+    level2: TrackingTaskConfig = dataclasses.field(default_factory=TrackingTaskConfig)
+    level3: HomeConfigurationTaskConfig = dataclasses.field(
+        default_factory=HomeConfigurationTaskConfig)
+    rcond: float = 0.01
+    allow_design_rule_violations: bool = False
+
+    def validate(self, num_joints: Optional[int] = None):
+        """ConfigError naming the field (relative to the controller) that cannot be used."""
+        require(self.period > 0, "period", self.period, "must be > 0 s")
+        require(self.sensor_filter.cutoff_hz > 0, "sensor_filter.cutoff_hz",
+                self.sensor_filter.cutoff_hz, "must be > 0 Hz")
+        require(0 <= self.rcond < 1, "rcond", self.rcond, "must lie in [0, 1)")
+        require(self.force_law in FORCE_LAWS, "force_law", self.force_law,
+                f"is not a force law (choose one of {', '.join(FORCE_LAWS)})")
+        with prefixed("switching_gain"):
+            make_gain_law(self.switching_gain, len(LEVEL1_JN_ROWS))
+        for key in ("level1", "pi", "admittance", "impedance", "level2", "level3"):
+            with prefixed(key):
+                getattr(self, key).validate()
+        if num_joints is not None:
+            require(len(self.level3.q0) == num_joints, "level3.q0", list(self.level3.q0),
+                    f"needs {num_joints} joint angles")
+        return self
+
+
+def law_label(controller: ControllerConfig) -> str:
+    """How reports name a controller's Level 1 law: FSG, M1-M5, PI, admittance, impedance."""
+    return BASELINE_LABELS.get(controller.force_law, controller.switching_gain.law)
+
 
 # The force law's ports (its sub-Diagram exports exactly these).
 FORCE_LAW_INPUTS = ("wrench", "Jn", "arm_state")
@@ -84,15 +159,6 @@ class PolishingControllerConfig:
     faults: FaultsConfig = dataclasses.field(default_factory=FaultsConfig)
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
     sensor_period: float = 0.0025
-
-    @staticmethod
-    def from_scenario(scenario: PolishingScenario) -> "PolishingControllerConfig":
-        """The controller of a polishing scenario."""
-        return PolishingControllerConfig(
-            controller=scenario.controller, reference=scenario.reference,
-            supervisor=scenario.supervisor, faults=scenario.faults,
-            q_initial=initial_positions(scenario.station),
-            sensor_period=scenario.station.plant.time_step)
 
 
 def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:

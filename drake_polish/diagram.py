@@ -9,18 +9,19 @@ The controller is the robot's; the ground truth and the loggers are the experime
 """
 
 import dataclasses
-from typing import Dict
+from typing import Dict, Optional
 
 import numpy as np
 from pydrake.geometry import Rgba
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from drake_polish.controller import (AddPolishingController, PolishingControllerConfig,
-                                     controller_start_pose)
-from drake_polish.scenario import PolishingScenario
+from drake_polish.cell import BASE_FRAME, PLATE_MODEL, TCP_FRAME
+from drake_polish.controller import AddPolishingController, controller_start_pose
+from drake_polish.scenario import (PolishingScenario, PreparedScenario,
+                                   prepare_polishing_scenario)
 from drake_polish.start import surface_at_start, surface_point_below
-from drake_polish.station import BASE_FRAME, PLATE_MODEL, TCP_FRAME, MakePolishingStation
+from drake_polish.station import MakePolishingStation
 from drake_polish.systems.ground_truth import GroundTruth
 from drake_polish.systems.reference import path_xy
 
@@ -72,22 +73,28 @@ class PolishingDiagram:
         return self.controller.GetSubsystemByName("supervisor")
 
 
-def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None) -> PolishingDiagram:
-    """Builds the experiment of `scenario` (see the module docstring). Systems are named."""
+def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
+                         prepared: Optional[PreparedScenario] = None) -> PolishingDiagram:
+    """Builds the experiment of `scenario` (see the module docstring). Systems are named.
+
+    prepared: prepare_polishing_scenario(scenario), done here if not given (it may write
+    a curved part's mesh into the cache and solves a computed start).
+    """
+    prepared = prepare_polishing_scenario(scenario) if prepared is None else prepared
     Ts = scenario.controller.period
     builder = DiagramBuilder()
     station = builder.AddSystem(MakePolishingStation(
-        scenario.station, meshcat, 1.0 / scenario.recording_fps, scenario.seed))
+        scenario.station, meshcat, 1.0 / scenario.recording_fps, prepared.station))
     plant = station.GetSubsystemByName("plant")
     controller = AddPolishingController(
-        builder, PolishingControllerConfig.from_scenario(scenario),
+        builder, prepared.controller_config(),
         station.GetOutputPort("wrench"), station.GetOutputPort("arm_state"))
     builder.Connect(controller.GetOutputPort("qdot_command"),
                     station.GetInputPort("qdot_command"))
 
     truth = builder.AddNamedSystem("ground_truth", GroundTruth(
         plant, plant.GetFrameByName(TCP_FRAME), plant.GetBodyByName(PLATE_MODEL),
-        scenario.station.surface()))
+        prepared.station.surface))
     builder.Connect(station.GetOutputPort("body_poses"), truth.GetInputPort("body_poses"))
     builder.Connect(station.GetOutputPort("wrench_true"), truth.GetInputPort("wrench_true"))
 

@@ -6,7 +6,7 @@ geometric Jacobian expressed in the end frame, [linear; angular].
 
 import numpy as np
 
-from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant
+from drake_polish.cell import BASE_FRAME, TCP_FRAME, MakeArmPlant
 from drake_polish.systems.kinematics import paper_pose_and_jacobians
 
 FLANGE_FRAME = "right_hand"  # DH frame 7

@@ -20,12 +20,36 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.solvers import Solve
 
-from drake_polish.station import (ARM_MODEL, BASE_FRAME, CELL_DIRECTIVES, PLATE_THICKNESS,
-                                  TCP_FRAME, TOOL_FACE_SIDE, MakeArmPlant, StartConfig,
-                                  StationConfig, load_cell, plate_rest_pose)
+from drake_polish.cell import (PLATE_THICKNESS, TCP_FRAME, TOOL_FACE_SIDE, MakeArmPlant,
+                               part_rest_in_base)
+from drake_polish.errors import StartError, require
 from drake_polish.systems.plate_support import PlateSupportConfig, support_in_rest
+
+
+@dataclasses.dataclass
+class StartConfig:
+    """How the run starts (station.start; checked before every run).
+
+    Attributes:
+        clearance: if set, q_initial is computed: the tool perpendicular to the part's
+            surface at t = 0, this far (m) above the surface point below the TCP at the given
+            q_initial (Drake's InverseKinematics, the solution closest to q_initial). None:
+            q_initial as given.
+        max_clearance: the start check refuses a tool whose face starts farther than this
+            above the part (m): at the approach's 5 mm/s, 0.05 m takes 10 s.
+    """
+    clearance: Optional[float] = None
+    max_clearance: float = 0.05
+
+    def validate(self):
+        require(self.max_clearance > 0, "max_clearance", self.max_clearance, "must be > 0 m")
+        if self.clearance is not None:
+            require(0 < self.clearance <= self.max_clearance, "clearance", self.clearance,
+                    f"must lie in (0, max_clearance = {self.max_clearance:g}] m")
+        return self
 
 
 @dataclasses.dataclass
@@ -46,19 +70,6 @@ class StartGeometry:
     over_part: bool
 
 
-@functools.lru_cache(maxsize=8)
-def _X_B_rest(height: float = PLATE_THICKNESS) -> RigidTransform:
-    """The part's rest frame, `height` above the table, in the arm's base frame (the work
-    cell's layout, built once)."""
-    plant = MultibodyPlant(0.0)
-    load_cell(plant, CELL_DIRECTIVES)
-    plant.Finalize()
-    context = plant.CreateDefaultContext()
-    arm = plant.GetModelInstanceByName(ARM_MODEL)
-    X_WB = plant.GetFrameByName(BASE_FRAME, arm).CalcPoseInWorld(context)
-    return X_WB.inverse() @ plate_rest_pose(plant, height)
-
-
 @functools.lru_cache(maxsize=1)
 def _arm():
     plant = MakeArmPlant()
@@ -70,10 +81,10 @@ def surface_at_start(support: PlateSupportConfig,
     """X_BS at t = 0 (the part frame, `height` above the table at rest), or None when the
     part does not lie flat then (a corner lifted: the surface under the tool is the hanging
     sheet, which this check does not model)."""
-    first = min(support.keyframes, key=lambda k: k.time)
+    first = support.first_keyframe()
     if first.lift > 0:
         return None
-    return _X_B_rest(height) @ support_in_rest(first.offset, np.radians(first.rpy_deg),
+    return part_rest_in_base(height) @ support_in_rest(first.offset, np.radians(first.rpy_deg),
                                                support.pivot)
 
 
@@ -113,23 +124,16 @@ def start_geometry(q, support: PlateSupportConfig, surface=None,
                          over_part=bool(max(abs(p_ST[0]), abs(p_ST[1])) <= support.half_size))
 
 
-class StartError(ValueError):
-    """A start that cannot work: `key` is the scenario key to change, `value` its value."""
-
-    def __init__(self, message, key, value):
-        super().__init__(message)
-        self.key, self.value = key, value
-
-
 def _culprit(q, support: PlateSupportConfig, computed: bool):
-    """The key a user most likely has to change: the part's first keyframe if it moves or
-    tilts the part, else the joint angles (or the computed start)."""
-    first = min(support.keyframes, key=lambda k: k.time)
+    """The key a user most likely has to change (relative to the station's config): the
+    part's first keyframe if it moves or tilts the part, else the joint angles (or the
+    computed start)."""
+    first = support.first_keyframe()
     if any(first.offset) or any(first.rpy_deg):
         index = support.keyframes.index(first)
-        return (f"station.plate_support.keyframes[{index}]",
+        return (f"plate_support.keyframes[{index}]",
                 {"offset": list(first.offset), "rpy_deg": list(first.rpy_deg)})
-    return ("station.start.clearance", None) if computed else ("station.q_initial", list(q))
+    return ("start.clearance", None) if computed else ("q_initial", list(q))
 
 
 def check_start(q, support: PlateSupportConfig, start: StartConfig, approach_speed: float,
@@ -145,21 +149,21 @@ def check_start(q, support: PlateSupportConfig, start: StartConfig, approach_spe
         raise StartError(
             f"puts the tool beside the part at the start: the TCP is at ({geometry.s_xy[0]:.3f}, "
             f"{geometry.s_xy[1]:.3f}) m in the part's frame, beyond its half size "
-            f"{support.half_size:g} m", key, value)
+            f"{support.half_size:g} m", key=key, value=value)
     if geometry.lowest < 0:
         where = "above" if geometry.tcp >= 0 else "below"
         raise StartError(
             f"puts the tool {-geometry.lowest * 1e3:.1f} mm into the part at the start (the "
             f"lowest corner of its face below the surface; the TCP {abs(geometry.tcp) * 1e3:.1f}"
             f" mm {where} it, tilted {geometry.tilt_deg:.1f} deg): move the part down or the "
-            f"tool up, or set station.start.clearance", key, value)
+            f"tool up, or set station.start.clearance", key=key, value=value)
     if geometry.lowest > start.max_clearance:
         seconds = (f", {geometry.lowest / approach_speed:.0f} s at the approach's "
                    f"{approach_speed * 1e3:g} mm/s" if approach_speed > 0 else "")
         raise StartError(
             f"starts the tool {geometry.lowest * 1e3:.1f} mm above the part{seconds}: more "
             f"than station.start.max_clearance = {start.max_clearance * 1e3:g} mm; lower the "
-            f"tool or set station.start.clearance", key, value)
+            f"tool or set station.start.clearance", key=key, value=value)
     return geometry
 
 
@@ -180,8 +184,6 @@ def surface_point_below(X_BS: RigidTransform, p_B, surface=None):
 @functools.lru_cache(maxsize=64)
 def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearance: float,
                  surface=None):
-    from pydrake.multibody.inverse_kinematics import InverseKinematics
-    from pydrake.solvers import Solve
     plant, tcp = _arm()
     X_BS = RigidTransform(np.array(X_BS_matrix).reshape(4, 4))
     # The surface point below the TCP, and the normal the tool is to stand on there.
@@ -211,26 +213,16 @@ def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
     X_BS = surface_at_start(support, height)
     if X_BS is None:
         raise StartError("cannot place the tool above a part whose corner is lifted at the "
-                         "start (the first keyframe's lift > 0)", "station.start.clearance",
-                         clearance)
+                         "start (the first keyframe's lift > 0)", key="start.clearance",
+                         value=clearance)
     q = _solve_start(tuple(float(x) for x in q0),
                      tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance), surface)
     if q is None:
         raise StartError(f"found no joint angles that place the tool {clearance * 1e3:g} mm "
                          f"above the part, perpendicular to it, from station.q_initial",
-                         "station.start.clearance", clearance)
+                         key="start.clearance", value=clearance)
     return list(q)
 
 
-def initial_positions(station: StationConfig) -> List[float]:
-    """The arm's joint angles at t = 0: station.q_initial, or the start computed from it
-    when station.start.clearance is set (StartError if none is found)."""
-    if station.start.clearance is None:
-        return list(station.q_initial)
-    return solve_start(station.q_initial, station.plate_support, station.start.clearance,
-                       station.surface(), station.part_rest_height())
-
-
-__all__ = ["StartConfig", "StartGeometry", "StartError", "start_geometry", "check_start",
-           "solve_start", "initial_positions", "surface_at_start", "surface_point_below",
-           "tcp_pose"]
+__all__ = ["StartConfig", "StartGeometry", "start_geometry", "check_start", "solve_start",
+           "surface_at_start", "surface_point_below", "tcp_pose"]

@@ -44,6 +44,8 @@ import math
 
 import numpy as np
 
+from drake_polish.errors import require
+
 # The contact the baselines' gains are designed for: a press test on the nominal station
 # (drake_polish.station.tool_stiffness_report: joint servo, hydroelastic face and table
 # support in series) gives 4.5e3 N/m along the tool axis and 6.9 N·m/rad about x and y.
@@ -256,7 +258,7 @@ def _three_positive(values, name) -> np.ndarray:
 
 
 def check_three_positive(name, values):
-    """ValueError unless `values` are three positive finite numbers (z, α, β)."""
-    if len(values) != 3 or any(not (v > 0 and np.isfinite(v)) for v in values):
-        raise ValueError(f"{name} needs three positive values (z, alpha, beta), got "
-                         f"{list(values)}")
+    """ConfigError (key `name`) unless `values` are three positive finite numbers (z, α, β)."""
+    values = list(values)
+    require(len(values) == 3 and all(v > 0 and np.isfinite(v) for v in values), name, values,
+            "needs three positive values (z, alpha, beta)")

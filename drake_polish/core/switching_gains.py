@@ -24,6 +24,8 @@ from typing import List, Optional
 
 import numpy as np
 
+from drake_polish.errors import ConfigError, require
+
 GAIN_LAWS = ("FSG", "M1", "M2", "M3", "M4", "M5", "EQ")
 ADAPT_MODES = ("gain", "weights")
 
@@ -80,50 +82,46 @@ class SwitchingGainConfig:
     upper_bound: Optional[float] = None
 
     def validate(self) -> "SwitchingGainConfig":
-        """Raises ValueError naming the first parameter that the law cannot use."""
+        """Raises ConfigError naming the first parameter that the law cannot use."""
+        law = self.law
+
         def need_positive(name):
-            value = getattr(self, name)
-            if not value > 0:
-                raise ValueError(f"switching gain law {self.law} needs {name} > 0, got {value}")
-        if self.law not in GAIN_LAWS:
-            raise ValueError(f"unknown switching gain law {self.law!r}; choose one of "
-                             f"{', '.join(GAIN_LAWS)}")
-        if self.adapt not in ADAPT_MODES:
-            raise ValueError(f"adapt must be one of {', '.join(ADAPT_MODES)}, got {self.adapt!r}")
-        if len(self.weights) == 0 or any(not w >= 0 for w in self.weights):
-            raise ValueError(f"weights must be non-negative numbers, got {list(self.weights)}")
-        if not any(w > 0 for w in self.weights):
-            raise ValueError(f"at least one weight must be positive, got {list(self.weights)}")
-        if self.law in ("FSG", "M1", "M2", "M5", "EQ") or self.adapt == "weights":
+            require(getattr(self, name) > 0, name, getattr(self, name),
+                    f"must be > 0 for switching gain law {law}")
+        require(law in GAIN_LAWS, "law", law,
+                f"is not a switching gain law (choose one of {', '.join(GAIN_LAWS)})")
+        require(self.adapt in ADAPT_MODES, "adapt", self.adapt,
+                f"is not an adaptation mode (choose one of {', '.join(ADAPT_MODES)})")
+        weights = list(self.weights)
+        require(len(weights) > 0 and all(w >= 0 for w in weights), "weights", weights,
+                "must be non-negative numbers")
+        require(any(w > 0 for w in weights), "weights", weights,
+                "needs at least one positive weight")
+        if law in ("FSG", "M1", "M2", "M5", "EQ") or self.adapt == "weights":
             need_positive("u_plus")
-        if self.law in ("M1", "M2", "M3", "M4"):
+        if law in ("M1", "M2", "M3", "M4"):
             need_positive("k_int")
-        if self.law in ("M2", "M3", "M4"):
+        if law in ("M2", "M3", "M4"):
             need_positive("psi")
-        if self.law in ("M3", "M4"):
+        if law in ("M3", "M4"):
             need_positive("eta")
-        if self.law == "M5":
+        if law == "M5":
             need_positive("mu")
-            if self.mu_up is not None and not self.mu_up > 0:
-                raise ValueError(f"switching gain law M5 needs mu_up > 0 (or unset), got "
-                                 f"{self.mu_up}")
-            if int(self.relax_samples) != self.relax_samples or self.relax_samples < 1:
-                raise ValueError(
-                    f"relax_samples must be a whole number >= 1, got {self.relax_samples}")
-        if self.law == "EQ":
+            if self.mu_up is not None:
+                need_positive("mu_up")
+            require(int(self.relax_samples) == self.relax_samples and self.relax_samples >= 1,
+                    "relax_samples", self.relax_samples, "must be a whole number >= 1")
+        if law == "EQ":
             need_positive("eq_time_constant")
-            if not 0 < self.eq_alpha < 1:
-                raise ValueError(f"switching gain law EQ needs 0 < eq_alpha < 1, got "
-                                 f"{self.eq_alpha}")
-            if not self.eq_margin >= 0:
-                raise ValueError(f"switching gain law EQ needs eq_margin >= 0, got "
-                                 f"{self.eq_margin}")
-        if (self.lower_bound is not None and self.upper_bound is not None
-                and self.lower_bound > self.upper_bound):
-            raise ValueError(f"lower_bound {self.lower_bound} exceeds upper_bound "
-                             f"{self.upper_bound}")
-        if self.lower_bound is not None and self.lower_bound < 0:
-            raise ValueError(f"lower_bound must be >= 0, got {self.lower_bound}")
+            require(0 < self.eq_alpha < 1, "eq_alpha", self.eq_alpha,
+                    "must lie in (0, 1) for switching gain law EQ")
+            require(self.eq_margin >= 0, "eq_margin", self.eq_margin,
+                    "must be >= 0 for switching gain law EQ")
+        if self.lower_bound is not None and self.upper_bound is not None:
+            require(self.lower_bound <= self.upper_bound, "lower_bound", self.lower_bound,
+                    f"exceeds upper_bound {self.upper_bound}")
+        if self.lower_bound is not None:
+            require(self.lower_bound >= 0, "lower_bound", self.lower_bound, "must be >= 0")
         return self
 
 
@@ -141,8 +139,9 @@ class SwitchingGainLaw:
         if weights.size == 1:
             weights = np.full(num_constraints, weights[0])
         if weights.size != num_constraints:
-            raise ValueError(f"weights has {weights.size} entries for {num_constraints} "
-                             f"constraints")
+            raise ConfigError(f"{list(config.weights)!r} has {weights.size} entries for "
+                              f"{num_constraints} constraints", key="weights",
+                              value=list(config.weights))
         self._weights = weights
         if config.adapt == "gain":
             self.num_channels = 1

@@ -28,6 +28,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_polish.core.switching_gains import SwitchingGainConfig
+from drake_polish.errors import ConfigError, prefixed, require
 from drake_polish.systems.dc_motor import (
     DcMotor,
     DcMotorConfig,
@@ -62,12 +63,10 @@ class MotorGainLawConfig(SwitchingGainConfig):
 def validate_motor_gain_law(config: SwitchingGainConfig) -> SwitchingGainConfig:
     """SwitchingGainConfig.validate() plus the motor's own rules: adapt "gain", one weight."""
     SwitchingGainConfig.validate(config)
-    if config.adapt != "gain":
-        raise ValueError(f"the DC motor study adapts u⁺ (adapt: gain), got adapt: "
-                         f"{config.adapt!r}")
-    if len(config.weights) != 1:
-        raise ValueError(f"the DC motor has one constraint, so weights needs one value, "
-                         f"got {list(config.weights)}")
+    require(config.adapt == "gain", "adapt", config.adapt,
+            "is not gain: the DC motor study adapts u⁺ (adapt: gain)")
+    require(len(config.weights) == 1, "weights", list(config.weights),
+            "needs one value: the DC motor has one constraint")
     return config
 
 
@@ -149,48 +148,34 @@ class DcMotorScenario:
     plot: DcMotorPlotConfig = dataclasses.field(default_factory=DcMotorPlotConfig)
 
     def validate(self) -> "DcMotorScenario":
-        if self.kind != SCENARIO_KIND:
-            raise ValueError(f"a DC motor scenario needs kind: {SCENARIO_KIND}, got {self.kind!r}")
-        if not self.duration > 0:
-            raise ValueError(f"duration must be > 0 s, got {self.duration}")
-        self.motor.validate()
-        self.controller.validate()
+        require(self.kind == SCENARIO_KIND, "kind", self.kind,
+                f"is not {SCENARIO_KIND} (a DC motor scenario)")
+        require(self.duration > 0, "duration", self.duration, "must be > 0 s")
+        with prefixed("motor"):
+            self.motor.validate()
+        with prefixed("controller"):
+            self.controller.validate()
         if self.inertia:
             validate_schedule(self.inertia, "inertia", positive=True)
         validate_schedule(self.omega_ref, "omega_ref")
         for k, window in enumerate(self.windows):
-            if not 0 <= window.t0 < window.t1 <= self.duration:
-                raise ValueError(f"window {k} [{window.t0}, {window.t1}] must satisfy "
-                                 f"0 <= t0 < t1 <= duration = {self.duration}")
-            if window.t1 - window.t0 < self.controller.period:
-                raise ValueError(f"window {k} [{window.t0}, {window.t1}] is shorter than one "
-                                 f"control period ({self.controller.period} s)")
+            require(0 <= window.t0 < window.t1 <= self.duration, f"windows[{k}]",
+                    [window.t0, window.t1], f"must satisfy 0 <= t0 < t1 <= duration = "
+                    f"{self.duration}")
+            require(window.t1 - window.t0 >= self.controller.period, f"windows[{k}]",
+                    [window.t0, window.t1], f"is shorter than one control period "
+                    f"({self.controller.period} s)")
         if not self.methods:
-            raise ValueError("the scenario lists no methods (gain laws) to simulate")
+            raise ConfigError("lists no methods (gain laws) to simulate", key="methods")
         for name, method in self.methods.items():
-            if not name:
-                raise ValueError("a method needs a non-empty name")
-            try:
+            require(bool(name), "methods", name, "needs a non-empty name for every method")
+            with prefixed(f"methods.{name}"):
                 validate_motor_gain_law(method)
-            except ValueError as error:
-                raise ValueError(f"method {name}: {error}") from None
-        if not self.plot.error_zoom > 0:
-            raise ValueError(f"plot.error_zoom must be > 0 rad/s, got {self.plot.error_zoom}")
-        if self.plot.bottom not in ("auto", "inertia", "omega_ref"):
-            raise ValueError(f"plot.bottom must be auto, inertia or omega_ref, got "
-                             f"{self.plot.bottom!r}")
+        require(self.plot.error_zoom > 0, "plot.error_zoom", self.plot.error_zoom,
+                "must be > 0 rad/s")
+        require(self.plot.bottom in ("auto", "inertia", "omega_ref"), "plot.bottom",
+                self.plot.bottom, "must be auto, inertia or omega_ref")
         return self
-
-
-def load_dc_motor_scenario(filename) -> DcMotorScenario:
-    """Reads and checks a scenario file (ScenarioError naming the file, key and value)."""
-    from drake_polish.errors import ScenarioError
-    from drake_polish.experiments.scenarios import load_scenario
-    loaded = load_scenario(filename)
-    if loaded.kind != SCENARIO_KIND:
-        raise ScenarioError(f"{loaded.kind!r} is not a DC motor scenario", file=filename,
-                            key="kind", value=loaded.kind)
-    return loaded.scenario
 
 
 def scenario_to_dict(scenario: DcMotorScenario) -> dict:

@@ -22,65 +22,17 @@ The findings are the runs' own numbers; nothing here decides what they should be
 """
 
 import csv
-import dataclasses
 import math
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Sequence
 
-from drake_polish.errors import ScenarioError
+import yaml
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-MAP_KINDS = ("disturbance", "unmodeled")
-_FINISHED = ("completed", "aborted")
-
-
-@dataclasses.dataclass
-class MapSpec:
-    """A sweep file's `map:` section (see the module docstring)."""
-    kind: str
-    axis: str = ""
-    phase: str = ""
-    law_axis: str = "law"
-    resting_phase: str = "supported"
-    lifted_phase: str = "corner lifted"
-    asg: str = "ASG"
-    fsg: str = "FSG"
-    resting_band: List[float] = dataclasses.field(default_factory=lambda: [0.005, 0.02])
-    u_plus: float = 0.84
-
-
-def map_spec(data, source: str, axis_names: Sequence[str]) -> Optional[MapSpec]:
-    """The `map:` section of a sweep file (None when absent); ScenarioError naming the key."""
-    if data is None:
-        return None
-
-    def fail(key, value, why):
-        raise ScenarioError(f"{value!r} {why}", file=source, key=f"map.{key}", value=value)
-    if not isinstance(data, dict):
-        raise ScenarioError("should be a mapping with a kind", file=source, key="map")
-    known = {f.name for f in dataclasses.fields(MapSpec)}
-    for key in data:
-        if key not in known:
-            fail(key, key, f"is not a map key (known: {', '.join(sorted(known))})")
-    spec = MapSpec(**data)
-    try:
-        spec.resting_band = [float(x) for x in spec.resting_band]
-        spec.u_plus = float(spec.u_plus)
-    except (TypeError, ValueError):
-        fail("resting_band", data.get("resting_band"), "should be two numbers (and u_plus "
-                                                      "a number)")
-    for key in ("axis", "phase", "law_axis", "resting_phase", "lifted_phase", "asg", "fsg"):
-        if not isinstance(getattr(spec, key), str):
-            fail(key, getattr(spec, key), "should be a string")
-    if spec.kind not in MAP_KINDS:
-        fail("kind", spec.kind, f"is not a map kind ({' or '.join(MAP_KINDS)})")
-    if spec.kind == "disturbance" and spec.axis not in axis_names:
-        fail("axis", spec.axis, f"is not an axis of the sweep ({', '.join(axis_names)})")
-    if spec.kind == "unmodeled" and spec.law_axis not in axis_names:
-        fail("law_axis", spec.law_axis, f"is not an axis of the sweep "
-                                        f"({', '.join(axis_names)})")
-    if len(spec.resting_band) != 2 or not 0 <= spec.resting_band[0] < spec.resting_band[1]:
-        fail("resting_band", list(spec.resting_band), "should be [low, high], 0 <= low < high")
-    return spec
+from drake_polish.errors import UsageError
+from drake_polish.experiments.sweep_spec import MapSpec, axes_from_resolved, map_spec
+from drake_polish.experiments.sweep_tables import FINISHED as _FINISHED
 
 
 def read_rows(path: Path, text_columns: Sequence[str] = ()) -> List[dict]:
@@ -95,9 +47,6 @@ def read_rows(path: Path, text_columns: Sequence[str] = ()) -> List[dict]:
 def rewrite_map(out_dir: Path) -> List[Path]:
     """DIR/map.md and DIR/plots/map.png again, from a sweep folder's sweep.yaml and runs.csv
     (`drake-polish map DIR`); the map section may be added to sweep.yaml by hand."""
-    import yaml
-    from drake_polish.errors import UsageError
-    from drake_polish.experiments.sweep import axes_from_resolved
     out_dir = Path(out_dir)
     resolved_path, runs_path = out_dir / "sweep.yaml", out_dir / "runs.csv"
     for path in (resolved_path, runs_path):
@@ -229,8 +178,6 @@ def disturbance_markdown(spec, table, title, description, first_value="0") -> st
 def plot_disturbance(spec, rows, law_axes, amplitudes, path: Path, title: str):
     """Two panels against the disturbance: the phase's force RMS (mean, band over seeds;
     a cross where a seed lost contact or was stopped) and its worst force error."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     key = f"phase.{spec.phase}." if spec.phase else ""
     try:
         xs = [float(a) for a in amplitudes]
@@ -328,8 +275,6 @@ def unmodeled_markdown(spec, table, config_axes, title, description) -> str:
 
 def plot_unmodeled(spec, table, config_axes, path: Path, title: str):
     """The two quantities for every configuration, side by side, with the paper's regions."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     labels = [" ".join(t["config"][a] for a in config_axes) for t in table]
     y = list(range(len(table)))
     fig = Figure(figsize=(10, 0.28 * len(table) + 1.8), constrained_layout=True)

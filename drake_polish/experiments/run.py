@@ -28,12 +28,16 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from drake_polish.controller import law_label
 from drake_polish.diagram import MakePolishingDiagram, PolishingDiagram
 from drake_polish.errors import OutputExistsError, ScenarioError
+from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
 from drake_polish.experiments.metrics import compute_metrics
 from drake_polish.experiments.plots import write_plots
-from drake_polish.experiments.scenarios import LoadedScenario
-from drake_polish.scenario import PolishingScenario, check_polishing_scenario, law_label
+from drake_polish.experiments.scenarios import (LoadedScenario, prepare_scenario,
+                                                scenario_from_data)
+from drake_polish.scenario import (PolishingScenario, PreparedScenario,
+                                   check_polishing_scenario, prepare_polishing_scenario)
 from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 from drake_polish.systems.timing import TickTimer
 
@@ -174,10 +178,15 @@ def _json_safe(value):
 # ---------------------------------------------------------------------------------------
 # Build, simulate, collect.
 
-def build_polishing(scenario: PolishingScenario, meshcat=None) -> PolishingDiagram:
+def build_polishing(scenario: PolishingScenario, meshcat=None,
+                    prepared: Optional[PreparedScenario] = None) -> PolishingDiagram:
     """The scenario's diagram; a value its checks could not foresee is a ScenarioError."""
+    if prepared is None:
+        prepared = prepare_polishing_scenario(scenario, scenario.name)
     try:
-        return MakePolishingDiagram(scenario, meshcat)
+        return MakePolishingDiagram(scenario, meshcat, prepared)
+    except ScenarioError:
+        raise
     except (ValueError, RuntimeError) as e:
         raise ScenarioError(f"cannot build the diagram: {str(e).splitlines()[0]}",
                             file=scenario.name) from e
@@ -226,14 +235,16 @@ def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
 def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = None,
                        meshcat=None, progress_stream=sys.stderr,
                        chunk: float = 0.5, live: bool = False,
-                       realtime_rate: float = 0.0) -> SimulationResult:
+                       realtime_rate: float = 0.0,
+                       prepared: Optional[PreparedScenario] = None) -> SimulationResult:
     """Builds and simulates `scenario`; returns what it produced. Raises only for a scenario
     that cannot be built (a failed or interrupted simulation is a result, with its error).
 
     live: the meshcat shows the run as it goes (else it only records it, which is cheaper);
-    realtime_rate: the simulator's target pace (0: as fast as it goes)."""
+    realtime_rate: the simulator's target pace (0: as fast as it goes); prepared: the
+    scenario prepared (prepare_polishing_scenario), done here if not given."""
     duration = scenario.duration if duration is None else duration
-    built = build_polishing(scenario, meshcat)
+    built = build_polishing(scenario, meshcat, prepared)
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
@@ -324,9 +335,10 @@ def run_scenario(loaded: LoadedScenario, out_dir: Path,
     """
     for warning in loaded.warnings:
         print(f"warning: {warning}", file=sys.stderr)
+    # The part and the start before the results folder: bad geometry writes nothing.
+    loaded = prepare_scenario(loaded)
     with results_folder(Path(out_dir), options.force) as tmp_dir:
         if loaded.kind == "dc_motor":
-            from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
             return run_dc_motor_scenario(loaded.scenario, tmp_dir)
         return _run_polishing(loaded, tmp_dir, options)
 
@@ -335,7 +347,6 @@ def run_scenario_data(data: dict, source: str, out_dir: Path,
                       options: RunOptions = RunOptions()) -> dict:
     """run_scenario of scenario data (plain YAML data, as a file or a sweep gives it): what
     a worker process is sent, since Drake's config structs do not pickle."""
-    from drake_polish.experiments.scenarios import scenario_from_data
     return run_scenario(scenario_from_data(data, source), out_dir, options)
 
 
@@ -350,7 +361,8 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -
                   f"{options.realtime_rate:g}x real time)", file=sys.stderr, flush=True)
     result = simulate_polishing(scenario, options.duration, meshcat, options.progress_stream,
                                 live=options.meshcat,
-                                realtime_rate=options.realtime_rate if options.meshcat else 0.0)
+                                realtime_rate=options.realtime_rate if options.meshcat else 0.0,
+                                prepared=loaded.prepared)
     metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
                                 options.duration)
     if result.times.size > 1:

@@ -9,6 +9,7 @@ import numpy as np
 from drake_polish.core.force_laws import (NOMINAL_CONTACT_STIFFNESS, admittance_acceleration,
                                           check_three_positive, design_admittance_gains,
                                           rotation_step, rotation_vector)
+from drake_polish.errors import require
 from drake_polish.systems.force_task import ForceTaskBase
 
 
@@ -47,15 +48,13 @@ class AdmittanceForceTaskConfig:
             value = getattr(self, name)
             if len(value):
                 check_three_positive(name, value)
-        if len(self.d) != 3 or any(not v >= 0 for v in self.d):
-            raise ValueError(f"d needs three values >= 0 s, got {list(self.d)}")
-        if not self.stiffness_fraction >= 0:
-            raise ValueError(f"stiffness_fraction must be >= 0, got {self.stiffness_fraction}")
-        if not self.error_scale > 0:
-            raise ValueError(f"error_scale must be > 0, got {self.error_scale}")
-        if not self.derivative_time_constant >= 0:
-            raise ValueError("derivative_time_constant must be >= 0 s, got "
-                             f"{self.derivative_time_constant}")
+        d = list(self.d)
+        require(len(d) == 3 and all(v >= 0 for v in d), "d", d, "needs three values >= 0 s")
+        require(self.stiffness_fraction >= 0, "stiffness_fraction", self.stiffness_fraction,
+                "must be >= 0")
+        require(self.error_scale > 0, "error_scale", self.error_scale, "must be > 0")
+        require(self.derivative_time_constant >= 0, "derivative_time_constant",
+                self.derivative_time_constant, "must be >= 0 s")
         return self
 
     def gains(self, kc) -> dict:

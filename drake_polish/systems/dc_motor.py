@@ -7,6 +7,8 @@ from typing import List
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_polish.errors import ConfigError, prefixed, require
+
 SCHEDULE_KINDS = ("constant", "linear", "sinusoid")
 
 
@@ -36,14 +38,12 @@ class DcMotorConfig:
 
     def validate(self) -> "DcMotorConfig":
         for name in ("j_m", "k_t", "l_m"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"DC motor {name} must be > 0, got {getattr(self, name)}")
+            require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
         for name in ("b_m", "k_e", "r_m"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"DC motor {name} must be >= 0, got {getattr(self, name)}")
+            require(getattr(self, name) >= 0, name, getattr(self, name), "must be >= 0")
         for name in ("omega0", "current0"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"DC motor {name} must be finite, got {getattr(self, name)}")
+            require(math.isfinite(getattr(self, name)), name, getattr(self, name),
+                    "must be finite")
         return self
 
 
@@ -126,13 +126,11 @@ class ScheduleSegment:
     phase: float = 0.0
 
     def validate(self) -> "ScheduleSegment":
-        if self.kind not in SCHEDULE_KINDS:
-            raise ValueError(f"schedule segment kind must be one of {', '.join(SCHEDULE_KINDS)}, "
-                             f"got {self.kind!r}")
-        if not self.t1 > self.t0:
-            raise ValueError(f"schedule segment needs t1 > t0, got [{self.t0}, {self.t1}]")
-        if self.kind == "sinusoid" and not self.frequency >= 0:
-            raise ValueError(f"sinusoid frequency must be >= 0 Hz, got {self.frequency}")
+        require(self.kind in SCHEDULE_KINDS, "kind", self.kind,
+                f"is not a schedule segment kind (choose one of {', '.join(SCHEDULE_KINDS)})")
+        require(self.t1 > self.t0, "t1", self.t1, f"must come after t0 = {self.t0} s")
+        if self.kind == "sinusoid":
+            require(self.frequency >= 0, "frequency", self.frequency, "must be >= 0 Hz")
         return self
 
     def evaluate(self, t: float) -> float:
@@ -152,15 +150,13 @@ def validate_schedule(segments: List[ScheduleSegment], name: str = "schedule",
     With positive=True, also that every segment stays > 0 on its range (e.g. J_m).
     """
     if len(segments) == 0:
-        raise ValueError(f"{name} needs at least one segment")
+        raise ConfigError("needs at least one segment", key=name)
     for k, segment in enumerate(segments):
-        try:
+        with prefixed(f"{name}[{k}]"):
             segment.validate()
-        except ValueError as error:
-            raise ValueError(f"{name} segment {k}: {error}") from None
-        if k > 0 and not math.isclose(segment.t0, segments[k - 1].t1, abs_tol=1e-12):
-            raise ValueError(f"{name} segment {k} starts at {segment.t0} s but segment {k - 1} "
-                             f"ends at {segments[k - 1].t1} s; segments must be contiguous")
+            require(k == 0 or math.isclose(segment.t0, segments[k - 1].t1, abs_tol=1e-12),
+                    "t0", segment.t0, f"must be where segment {k - 1} ends, "
+                    f"{segments[k - 1].t1 if k else 0} s: segments must be contiguous")
         if positive:
             if segment.kind == "sinusoid":
                 low = segment.offset - abs(segment.amplitude)
@@ -168,8 +164,7 @@ def validate_schedule(segments: List[ScheduleSegment], name: str = "schedule",
                 low = min(segment.value, segment.end_value)
             else:
                 low = segment.value
-            if not low > 0:
-                raise ValueError(f"{name} segment {k} reaches {low}, must stay > 0")
+            require(low > 0, f"{name}[{k}]", low, "is reached: the schedule must stay > 0")
     return segments
 
 

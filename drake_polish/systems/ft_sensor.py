@@ -7,6 +7,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
+from drake_polish.errors import require
+
 
 @dataclasses.dataclass
 class ForceTorqueSensorConfig:
@@ -32,12 +34,12 @@ class ForceTorqueSensorConfig:
     noise_sample_period: float = 0.002
 
     def validate(self):
-        if not (self.force_noise_std >= 0 and self.torque_noise_std >= 0):
-            raise ValueError(f"noise standard deviations must be >= 0, got "
-                             f"{self.force_noise_std}, {self.torque_noise_std}")
-        if not self.noise_sample_period > 0:
-            raise ValueError(f"noise_sample_period must be > 0 s, got "
-                             f"{self.noise_sample_period}")
+        require(self.force_noise_std >= 0, "force_noise_std", self.force_noise_std,
+                "must be >= 0 N")
+        require(self.torque_noise_std >= 0, "torque_noise_std", self.torque_noise_std,
+                "must be >= 0 N·m")
+        require(self.noise_sample_period > 0, "noise_sample_period", self.noise_sample_period,
+                "must be > 0 s")
         return self
 
     def noise_std_at(self, time_step: float):

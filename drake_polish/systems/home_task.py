@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.core.levels import home_configuration_task
+from drake_polish.errors import require
 from drake_polish.systems.timing import timed
 
 
@@ -26,8 +27,7 @@ class HomeConfigurationTaskConfig:
 
     def validate(self):
         for name in ("k3v", "k3p"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"home task gain {name} must be > 0, got {getattr(self, name)}")
+            require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
         return self
 
 

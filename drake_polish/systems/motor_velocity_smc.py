@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.constraints import modified_constraint
+from drake_polish.errors import require
 from drake_polish.systems.timing import timed
 
 
@@ -23,12 +24,9 @@ class MotorVelocitySmcConfig:
     voltage0: float = 0.0
 
     def validate(self) -> "MotorVelocitySmcConfig":
-        if not self.period > 0:
-            raise ValueError(f"the control period must be positive, got {self.period}")
-        if not self.kc > 0:
-            raise ValueError(f"the approaching parameter kc must be > 0 (s), got {self.kc}")
-        if not np.isfinite(self.voltage0):
-            raise ValueError(f"voltage0 must be finite, got {self.voltage0}")
+        require(self.period > 0, "period", self.period, "must be > 0 s")
+        require(self.kc > 0, "kc", self.kc, "must be > 0 s (the approaching parameter)")
+        require(bool(np.isfinite(self.voltage0)), "voltage0", self.voltage0, "must be finite")
         return self
 
 

@@ -7,6 +7,7 @@ import numpy as np
 
 from drake_polish.core.force_laws import (NOMINAL_CONTACT_STIFFNESS, check_three_positive,
                                           design_pi_gains, pi_acceleration)
+from drake_polish.errors import require
 from drake_polish.systems.force_task import ForceTaskBase
 
 
@@ -37,9 +38,8 @@ class PIForceTaskConfig:
             value = getattr(self, name)
             if len(value):
                 check_three_positive(name, value)
-        if not self.derivative_time_constant >= 0:
-            raise ValueError("derivative_time_constant must be >= 0 s, got "
-                             f"{self.derivative_time_constant}")
+        require(self.derivative_time_constant >= 0, "derivative_time_constant",
+                self.derivative_time_constant, "must be >= 0 s")
         check_three_positive("max_speed", self.max_speed)
         return self
 

@@ -6,6 +6,8 @@ from typing import List, Optional
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_polish.errors import require
+
 REFERENCE_SHAPES = ("circle", "point")
 
 
@@ -35,17 +37,14 @@ class ReferencePathConfig:
     clockwise: bool = False
 
     def validate(self):
-        if self.shape not in REFERENCE_SHAPES:
-            raise ValueError(f"reference shape must be one of {', '.join(REFERENCE_SHAPES)}, "
-                             f"got {self.shape!r}")
-        if self.center is not None and len(self.center) != 2:
-            raise ValueError(f"reference center needs x and y, got {list(self.center)}")
+        require(self.shape in REFERENCE_SHAPES, "shape", self.shape,
+                f"is not a reference shape (choose one of {', '.join(REFERENCE_SHAPES)})")
+        if self.center is not None:
+            require(len(self.center) == 2, "center", list(self.center), "needs x and y (m)")
         if self.shape == "circle":
-            for name in ("radius", "period"):
-                if not getattr(self, name) > 0:
-                    raise ValueError(f"reference {name} must be > 0, got {getattr(self, name)}")
-        if not self.lead_in >= 0:
-            raise ValueError(f"reference lead_in must be >= 0, got {self.lead_in}")
+            require(self.radius > 0, "radius", self.radius, "must be > 0 m")
+            require(self.period > 0, "period", self.period, "must be > 0 s")
+        require(self.lead_in >= 0, "lead_in", self.lead_in, "must be >= 0 s")
         return self
 
 

@@ -6,6 +6,8 @@ from typing import List, Optional
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_polish.errors import require
+
 
 @dataclasses.dataclass
 class TimeWindow:
@@ -42,18 +44,18 @@ class FaultsConfig:
     communication_delay_samples: int = 0
 
     def validate(self):
-        if self.force_noise_std < 0 or self.torque_noise_std < 0:
-            raise ValueError("faults: noise standard deviations must be >= 0, got "
-                             f"{self.force_noise_std}, {self.torque_noise_std}")
-        if len(self.bias) != 6 or len(self.drift) != 6:
-            raise ValueError("faults: bias and drift need six values [Fx Fy Fz Fα Fβ Fγ]")
-        for w in self.dropouts:
-            if not w.t1 > w.t0:
-                raise ValueError(f"faults: a dropout window needs t1 > t0, got [{w.t0}, {w.t1}]")
-        if int(self.communication_delay_samples) != self.communication_delay_samples or \
-                self.communication_delay_samples < 0:
-            raise ValueError("faults: communication_delay_samples must be a whole number "
-                             f">= 0, got {self.communication_delay_samples}")
+        require(self.force_noise_std >= 0, "force_noise_std", self.force_noise_std,
+                "must be >= 0 N")
+        require(self.torque_noise_std >= 0, "torque_noise_std", self.torque_noise_std,
+                "must be >= 0 N·m")
+        for name in ("bias", "drift"):
+            value = list(getattr(self, name))
+            require(len(value) == 6, name, value, "needs six values [Fx Fy Fz Fα Fβ Fγ]")
+        for i, w in enumerate(self.dropouts):
+            require(w.t1 > w.t0, f"dropouts[{i}]", [w.t0, w.t1], "needs t1 > t0 (s)")
+        delay = self.communication_delay_samples
+        require(int(delay) == delay and delay >= 0, "communication_delay_samples", delay,
+                "must be a whole number >= 0")
         return self
 
     @property

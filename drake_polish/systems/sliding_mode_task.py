@@ -5,6 +5,7 @@ from typing import List
 
 import numpy as np
 
+from drake_polish.errors import require
 from drake_polish.systems.force_task import ForceTaskBase, SlidingModeState  # noqa: F401
 
 
@@ -61,33 +62,26 @@ class SlidingModeForceTaskConfig:
     loss_samples: int = 3
 
     def validate(self):
-        if len(self.kc) != 3 or any(not k > 0 for k in self.kc):
-            raise ValueError(f"kc needs three positive values (s), got {list(self.kc)}")
-        if self.constraint_gradient_sign not in (-1.0, 1.0):
-            raise ValueError("constraint_gradient_sign must be +1 or -1, got "
-                             f"{self.constraint_gradient_sign}")
-        if not self.fz_ref != 0:
-            raise ValueError("fz_ref must be a non-zero press (N), got 0")
-        if not self.approach_speed >= 0:
-            raise ValueError(f"approach_speed must be >= 0, got {self.approach_speed}")
-        if not self.approach_gain > 0:
-            raise ValueError(f"approach_gain must be > 0, got {self.approach_gain}")
-        if not 0 < self.engage_fraction <= 2:
-            raise ValueError(f"engage_fraction must lie in (0, 2], got {self.engage_fraction}")
-        if not self.align_torque_tolerance >= 0:
-            raise ValueError("align_torque_tolerance must be >= 0 N m (0 = no alignment), "
-                             f"got {self.align_torque_tolerance}")
-        if not 0 < self.align_force_fraction < self.engage_fraction:
-            raise ValueError("align_force_fraction must lie in (0, engage_fraction), got "
-                             f"{self.align_force_fraction}")
+        kc = list(self.kc)
+        require(len(kc) == 3 and all(k > 0 for k in kc), "kc", kc,
+                "needs three positive values (s)")
+        require(self.constraint_gradient_sign in (-1.0, 1.0), "constraint_gradient_sign",
+                self.constraint_gradient_sign, "must be +1 or -1")
+        require(self.fz_ref != 0, "fz_ref", self.fz_ref, "must be a non-zero press (N)")
+        require(self.approach_speed >= 0, "approach_speed", self.approach_speed,
+                "must be >= 0 m/s")
+        require(self.approach_gain > 0, "approach_gain", self.approach_gain, "must be > 0")
+        require(0 < self.engage_fraction <= 2, "engage_fraction", self.engage_fraction,
+                "must lie in (0, 2]")
+        require(self.align_torque_tolerance >= 0, "align_torque_tolerance",
+                self.align_torque_tolerance, "must be >= 0 N·m (0 = no alignment)")
+        require(0 < self.align_force_fraction < self.engage_fraction, "align_force_fraction",
+                self.align_force_fraction, "must lie in (0, engage_fraction)")
         for name in ("align_bandwidth", "align_tilt_gain", "align_max_rate"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.loss_force_fraction < self.engage_fraction:
-            raise ValueError("loss_force_fraction must lie in (0, engage_fraction), got "
-                             f"{self.loss_force_fraction}")
-        if not self.loss_samples >= 1:
-            raise ValueError(f"loss_samples must be >= 1, got {self.loss_samples}")
+            require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
+        require(0 < self.loss_force_fraction < self.engage_fraction, "loss_force_fraction",
+                self.loss_force_fraction, "must lie in (0, engage_fraction)")
+        require(self.loss_samples >= 1, "loss_samples", self.loss_samples, "must be >= 1")
         return self
 
 

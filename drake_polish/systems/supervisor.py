@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
+from drake_polish.errors import require
 from drake_polish.systems.timing import timed
 
 
@@ -54,8 +55,6 @@ ABORT_MESSAGES = {
     AbortReason.NOT_FOLLOWING: "joints not following the command (a collision?)",
     AbortReason.NOT_REENGAGED: "contact lost and not regained",
 }
-# The same messages by code (the name earlier releases used).
-ABORT_REASONS = {int(reason): message for reason, message in ABORT_MESSAGES.items()}
 
 # The status output: aborted (0/1), reason (an AbortReason), t_abort (s), retracting (0/1).
 SupervisorStatus = namedview("SupervisorStatus", ["aborted", "reason", "t_abort", "retracting"])
@@ -129,16 +128,15 @@ class SupervisorConfig:
                      "tracking_error_limit",
                      "tracking_error_time", "stop_time", "retract_speed", "retract_clearance",
                      "retract_time", "retract_ramp"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"supervisor: {name} must be > 0, got {getattr(self, name)}")
-        if not 0 < self.joint_velocity_fraction <= 1:
-            raise ValueError("supervisor: joint_velocity_fraction must lie in (0, 1], got "
-                             f"{self.joint_velocity_fraction}")
-        if int(self.stale_periods) != self.stale_periods or self.stale_periods < 1:
-            raise ValueError(f"supervisor: stale_periods must be a whole number >= 1, got "
-                             f"{self.stale_periods}")
-        if len(self.force_range) != 3 or len(self.torque_range) != 3:
-            raise ValueError("supervisor: force_range and torque_range need three values")
+            require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
+        require(0 < self.joint_velocity_fraction <= 1, "joint_velocity_fraction",
+                self.joint_velocity_fraction, "must lie in (0, 1]")
+        require(int(self.stale_periods) == self.stale_periods and self.stale_periods >= 1,
+                "stale_periods", self.stale_periods, "must be a whole number >= 1")
+        for name in ("force_range", "torque_range"):
+            value = list(getattr(self, name))
+            require(len(value) == 3 and all(v > 0 for v in value), name, value,
+                    "needs three values > 0")
         return self
 
     @property

@@ -4,10 +4,12 @@ import dataclasses
 from typing import List
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import LeafSystem
 
 from drake_polish.core.angles import wrap_angle
 from drake_polish.core.levels import POSE_AXES, axes_to_rows, pose_error
+from drake_polish.errors import require
 from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.timing import timed
 
@@ -30,10 +32,27 @@ class TrackingTaskConfig:
 
     def validate(self):
         for name in ("k_tv", "k_tp"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"tracking gain {name} must be > 0, got {getattr(self, name)}")
-        axes_to_rows(self.tracked_axes)
+            require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
+        axes = list(self.tracked_axes)
+        require(len(axes) > 0 and all(a in POSE_AXES for a in axes), "tracked_axes", axes,
+                f"must be a non-empty subset of {list(POSE_AXES)}")
         return self
+
+
+def TrackingMemory(num_joints: int):
+    """The namedview of the task's memory for num_joints joints: p_ref and ṗ_ref at the
+    previous tick (p_ref_x ... pdot_ref_gamma), J there (J_<row>_<column>, row-major), and
+    whether there was a previous tick (have_prev)."""
+    return namedview("TrackingMemory",
+                     [f"p_ref_{a}" for a in POSE_AXES] + [f"pdot_ref_{a}" for a in POSE_AXES]
+                     + [f"J_{r}_{c}" for r in range(6) for c in range(num_joints)]
+                     + ["have_prev"])
+
+
+def _span(view, first: str, count: int) -> slice:
+    """The slice of `count` fields of a namedview starting at field `first`."""
+    start = view.get_fields().index(first)
+    return slice(start, start + count)
 
 
 class TrackingTask(LeafSystem):
@@ -44,7 +63,7 @@ class TrackingTask(LeafSystem):
 
     Input ports: pose (6), J (6·nv), arm_state (2·nv), pose_ref (6).
     Output ports: A (rows·nv), b (rows), error (6: e = p_ref - p, angles wrapped).
-    State: [p_ref_prev (6), ṗ_ref_prev (6), J_prev (6·nv), have_prev].
+    State: TrackingMemory(nv): p_ref and ṗ_ref at the previous tick, J there, have_prev.
     """
 
     def __init__(self, config=TrackingTaskConfig(), num_joints=7, period=0.02):
@@ -59,7 +78,11 @@ class TrackingTask(LeafSystem):
         self._J_port = self.DeclareVectorInputPort("J", 6 * num_joints)
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
         self._ref_port = self.DeclareVectorInputPort("pose_ref", 6)
-        self._state_index = self.DeclareDiscreteState(np.zeros(12 + 6 * num_joints + 1))
+        self._Memory = TrackingMemory(num_joints)
+        self._p_ref_prev = _span(self._Memory, "p_ref_x", 6)
+        self._pdot_ref_prev = _span(self._Memory, "pdot_ref_x", 6)
+        self._J_prev = _span(self._Memory, "J_0_0", 6 * num_joints)
+        self._state_index = self.DeclareDiscreteState(np.zeros(len(self._Memory.get_fields())))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self._cached_derivatives = DeclareCachedValue(
             self, "p_ref, derivatives, J, Jdot", self._compute_derivatives,
@@ -92,12 +115,12 @@ class TrackingTask(LeafSystem):
         x = context.get_discrete_state(self._state_index).get_value()
         p_ref = self._ref_port.Eval(context)
         J = self._J_port.Eval(context).reshape(6, self._n)
-        if x[-1] > 0:
-            d = p_ref - x[:6]
+        if self._Memory(x).have_prev > 0:
+            d = p_ref - x[self._p_ref_prev]
             d[3:] = wrap_angle(d[3:])
             pdot_ref = d / Ts
-            pddot_ref = (pdot_ref - x[6:12]) / Ts
-            Jdot = (J - x[12:-1].reshape(6, self._n)) / Ts
+            pddot_ref = (pdot_ref - x[self._pdot_ref_prev]) / Ts
+            Jdot = (J - x[self._J_prev].reshape(6, self._n)) / Ts
         else:
             pdot_ref, pddot_ref, Jdot = np.zeros(6), np.zeros(6), np.zeros_like(J)
         return p_ref, pdot_ref, pddot_ref, J, Jdot
@@ -127,5 +150,9 @@ class TrackingTask(LeafSystem):
     @timed
     def _update(self, context, discrete_state):
         p_ref, pdot_ref, _, J, _ = self._derivatives(context)
-        discrete_state.set_value(self._state_index,
-                                 np.concatenate([p_ref, pdot_ref, J.reshape(-1), [1.0]]))
+        memory = np.zeros(len(self._Memory.get_fields()))
+        memory[self._p_ref_prev] = p_ref
+        memory[self._pdot_ref_prev] = pdot_ref
+        memory[self._J_prev] = J.reshape(-1)
+        self._Memory(memory).have_prev = 1.0
+        discrete_state.set_value(self._state_index, memory)

@@ -1,0 +1,293 @@
+"""A sweep file, read and resolved: its axes, its runs (scenario data each), its map section.
+
+    kind: sweep
+    name: law_by_seed
+    base: comparison_asg          # a scenario file, relative to this file, or a shipped name
+    overrides: {duration: 40}     # merged into every run (same nested form as a scenario)
+    axes:
+      law:                        # named variants: each a partial scenario merged over it
+        FSG: {controller: {switching_gain: {law: FSG}}}
+        ASG: {controller: {switching_gain: {law: M5, adapt: weights, mu: 0.02}}}
+      seed: {path: seed, values: [1, 2, 3]}   # one key (dotted path), a list of values
+    map: {kind: disturbance, axis: drift_m, phase: held}   # optional (experiments.maps)
+
+`load_sweep(path)` reads the file; `Sweep.runs()` resolves it to SweepRuns (a readable
+unique name, the axis values, the scenario data, a hash of that data); `check_runs` types,
+checks and prepares every run like a scenario file before anything is submitted.
+"""
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import re
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence
+
+from drake_polish.config_io import data_kind, read_scenario_data, resolve_relative_files
+from drake_polish.errors import ScenarioError, UsageError
+from drake_polish.experiments.scenarios import (prepare_scenario, resolve_scenario,
+                                                scenario_from_data)
+
+SWEEP_KEYS = ("kind", "name", "description", "base", "overrides", "axes", "map")
+MAP_KINDS = ("disturbance", "unmodeled")
+
+
+@dataclasses.dataclass
+class MapSpec:
+    """A sweep file's `map:` section (see the module docstring)."""
+    kind: str
+    axis: str = ""
+    phase: str = ""
+    law_axis: str = "law"
+    resting_phase: str = "supported"
+    lifted_phase: str = "corner lifted"
+    asg: str = "ASG"
+    fsg: str = "FSG"
+    resting_band: List[float] = dataclasses.field(default_factory=lambda: [0.005, 0.02])
+    u_plus: float = 0.84
+
+
+def map_spec(data, source: str, axis_names: Sequence[str]) -> Optional[MapSpec]:
+    """The `map:` section of a sweep file (None when absent); ScenarioError naming the key."""
+    if data is None:
+        return None
+
+    def fail(key, value, why):
+        raise ScenarioError(f"{value!r} {why}", file=source, key=f"map.{key}", value=value)
+    if not isinstance(data, dict):
+        raise ScenarioError("should be a mapping with a kind", file=source, key="map")
+    known = {f.name for f in dataclasses.fields(MapSpec)}
+    for key in data:
+        if key not in known:
+            fail(key, key, f"is not a map key (known: {', '.join(sorted(known))})")
+    spec = MapSpec(**data)
+    try:
+        spec.resting_band = [float(x) for x in spec.resting_band]
+        spec.u_plus = float(spec.u_plus)
+    except (TypeError, ValueError):
+        fail("resting_band", data.get("resting_band"), "should be two numbers (and u_plus "
+                                                      "a number)")
+    for key in ("axis", "phase", "law_axis", "resting_phase", "lifted_phase", "asg", "fsg"):
+        if not isinstance(getattr(spec, key), str):
+            fail(key, getattr(spec, key), "should be a string")
+    if spec.kind not in MAP_KINDS:
+        fail("kind", spec.kind, f"is not a map kind ({' or '.join(MAP_KINDS)})")
+    if spec.kind == "disturbance" and spec.axis not in axis_names:
+        fail("axis", spec.axis, f"is not an axis of the sweep ({', '.join(axis_names)})")
+    if spec.kind == "unmodeled" and spec.law_axis not in axis_names:
+        fail("law_axis", spec.law_axis, f"is not an axis of the sweep "
+                                        f"({', '.join(axis_names)})")
+    if len(spec.resting_band) != 2 or not 0 <= spec.resting_band[0] < spec.resting_band[1]:
+        fail("resting_band", list(spec.resting_band), "should be [low, high], 0 <= low < high")
+    return spec
+
+
+@dataclasses.dataclass
+class Axis:
+    """One axis: its entries' labels (for names and columns) and the data each merges in."""
+    name: str
+    kind: str                   # "variants" or "values"
+    labels: List[str]
+    values: List[Any]           # the variant's name, or the value
+    settings: List[dict]        # what each entry merges into the scenario data
+    path: Optional[str] = None
+
+    @property
+    def is_seed(self) -> bool:
+        return self.name == "seed" or self.path == "seed"
+
+
+@dataclasses.dataclass
+class SweepRun:
+    """One resolved run."""
+    name: str
+    axes: Dict[str, Any]
+    labels: Dict[str, str]
+    data: dict
+    hash: str
+
+
+@dataclasses.dataclass
+class Sweep:
+    """A sweep file, read."""
+    source: str
+    name: str
+    description: str
+    base: str
+    base_data: dict
+    overrides: dict
+    axes: List[Axis]
+    map: Optional["MapSpec"] = None   # what DIR/map.md reports
+
+    def runs(self, duration: Optional[float] = None) -> List[SweepRun]:
+        """Every combination of every axis' entries (the first axis varies slowest)."""
+        runs, names = [], set()
+        base = merge(self.base_data, self.overrides)
+        for combination in itertools.product(*[range(len(a.labels)) for a in self.axes]):
+            data = base
+            for axis, i in zip(self.axes, combination):
+                data = merge(data, axis.settings[i])
+            # A part's file named by the overrides or an axis: relative to the sweep file.
+            data = resolve_relative_files(data, Path(self.source).parent)
+            if duration is not None:
+                data = merge(data, {"duration": float(duration)})
+            labels = {a.name: a.labels[i] for a, i in zip(self.axes, combination)}
+            digest = run_hash(data)
+            name = "__".join(f"{safe_name(k)}={safe_name(v)}" for k, v in labels.items()) or "run"
+            if name in names:
+                name = f"{name}-{digest[:8]}"
+            names.add(name)
+            runs.append(SweepRun(name, {a.name: a.values[i] for a, i in
+                                        zip(self.axes, combination)}, labels, data, digest))
+        return runs
+
+    def resolved(self, runs: List[SweepRun]) -> dict:
+        """The sweep as resolved, for DIR/sweep.yaml."""
+        return {"kind": "sweep", "name": self.name, "description": self.description,
+                "source": self.source, "base": self.base, "overrides": self.overrides,
+                "axes": {a.name: ({"path": a.path, "values": a.values} if a.kind == "values"
+                                  else dict(zip(a.labels, a.settings))) for a in self.axes},
+                "map": dataclasses.asdict(self.map) if self.map is not None else None,
+                "runs": [{"run": r.name, "axes": r.axes, "hash": r.hash} for r in runs]}
+
+
+def merge(a, b):
+    """b merged into a (dicts key by key, anything else replaced); neither is changed."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = dict(a)
+        for key, value in b.items():
+            out[key] = merge(a[key], value) if key in a else _copy(value)
+        return out
+    return _copy(b)
+
+
+def _copy(value):
+    return json.loads(json.dumps(value))
+
+
+def set_path(path: str, value) -> dict:
+    """The partial scenario data that sets the dotted `path` to `value`."""
+    data = value
+    for key in reversed(path.split(".")):
+        data = {key: data}
+    return data
+
+
+def run_hash(data: dict) -> str:
+    """What identifies a run for --resume: a hash of its resolved scenario data."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def safe_name(text) -> str:
+    return re.sub(r"[^A-Za-z0-9._+-]+", "_", str(text)).strip("_") or "_"
+
+
+def _label(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def load_sweep(path: Path) -> Sweep:
+    """Reads a sweep file (ScenarioError naming the file and the key if it is malformed)."""
+    path = Path(path)
+    source = str(path)
+    raw = read_scenario_data(path)
+
+    def fail(key, value, why):
+        raise ScenarioError(f"{value!r} {why}" if value is not None else why, file=source,
+                            key=key, value=value)
+    if raw.get("kind") != "sweep":
+        fail("kind", raw.get("kind"), "is not a sweep (a sweep file says kind: sweep)")
+    for key in raw:
+        if key not in SWEEP_KEYS:
+            fail(key, None, f"unknown key (known here: {', '.join(SWEEP_KEYS)})")
+    name = raw.get("name", path.stem)
+    if not isinstance(name, str) or not name:
+        fail("name", name, "should be a non-empty string")
+    if "base" not in raw or not isinstance(raw["base"], str):
+        fail("base", raw.get("base"), "should name a scenario file or a shipped scenario")
+    try:
+        base_path = resolve_scenario(raw["base"], relative_to=path.parent)
+    except UsageError as error:
+        raise ScenarioError(error.reason, file=source, key="base", value=raw["base"]) from error
+    base_data = read_scenario_data(base_path)
+    if data_kind(base_data, str(base_path)) != "polishing":
+        fail("base", raw["base"], "is not a polishing scenario")
+    overrides = raw.get("overrides") or {}
+    if not isinstance(overrides, dict):
+        fail("overrides", overrides, "should be a mapping (the nested form of a scenario)")
+    axes_data = raw.get("axes") or {}
+    if not isinstance(axes_data, dict) or not axes_data:
+        fail("axes", axes_data, "should be a mapping of at least one axis")
+    axes = [_axis(name_, spec, fail) for name_, spec in axes_data.items()]
+    spec = map_spec(raw.get("map"), source, [a.name for a in axes])
+    return Sweep(source, name, str(raw.get("description", "")), str(base_path), base_data,
+                 overrides, axes, spec)
+
+
+def axes_from_resolved(resolved: dict) -> List[Axis]:
+    """The axes of a DIR/sweep.yaml (labels as the sweep made them)."""
+    axes = []
+    for name, spec in (resolved.get("axes") or {}).items():
+        if isinstance(spec, dict) and set(spec) == {"path", "values"}:
+            values = list(spec["values"])
+            axes.append(Axis(name, "values", [_label(v) for v in values], values,
+                             [set_path(spec["path"], v) for v in values], spec["path"]))
+        else:
+            axes.append(Axis(name, "variants", [str(v) for v in spec], [str(v) for v in spec],
+                             list(spec.values())))
+    return axes
+
+
+def _axis(name, spec, fail) -> Axis:
+    key = f"axes.{name}"
+    if not isinstance(spec, dict) or not spec:
+        fail(key, spec, "should be a mapping: named variants, or {path: KEY, values: [...]}")
+    if set(spec) == {"path", "values"}:
+        path, values = spec["path"], spec["values"]
+        if not isinstance(path, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*"
+                                                        r"(\.[A-Za-z_][A-Za-z0-9_]*)*", path):
+            fail(f"{key}.path", path, "should be a dotted key of the scenario (e.g. "
+                                      "controller.switching_gain.mu)")
+        if not isinstance(values, list) or not values:
+            fail(f"{key}.values", values, "should be a non-empty list")
+        labels = [_label(v) for v in values]
+        if len(set(labels)) != len(labels):
+            fail(f"{key}.values", values, "has repeated values")
+        return Axis(name, "values", labels, list(values), [set_path(path, v) for v in values],
+                    path)
+    for variant, setting in spec.items():
+        if not isinstance(setting, dict):
+            fail(f"{key}.{variant}", setting, "should be a partial scenario (a mapping)")
+    return Axis(name, "variants", [str(v) for v in spec], [str(v) for v in spec],
+                list(spec.values()))
+
+
+def check_runs(sweep: Sweep, runs: List[SweepRun]) -> None:
+    """Types and checks every run like a scenario file, then prepares it (the part's mesh,
+    a computed start, the start check); the first that cannot run raises a ScenarioError
+    naming the sweep file, the axis, the value and the key. Writes nothing but the part
+    cache."""
+    base = merge(sweep.base_data, sweep.overrides)
+    folder = Path(sweep.source).parent
+    prepared = {}
+
+    def check(data, where):
+        try:
+            loaded = scenario_from_data(resolve_relative_files(data, folder), "")
+            key = run_hash(data)
+            if key not in prepared:
+                prepared[key] = prepare_scenario(loaded)
+        except ScenarioError as error:
+            message = f"{where}: " + (f"{error.key}: " if error.key else "") + error.reason
+            raise ScenarioError(message, file=sweep.source, key=None,
+                                value=error.value) from error
+    check(base, f"base {Path(sweep.base).name} with the overrides")
+    # An axis' entry alone over the base names the axis and the value that break it ...
+    for axis in sweep.axes:
+        for label, setting in zip(axis.labels, axis.settings):
+            check(merge(base, setting), f"axis {axis.name} = {label}")
+    # ... and every combination is checked as it will run.
+    for run in runs:
+        check(run.data, "run " + ", ".join(f"{k} = {v}" for k, v in run.labels.items()))

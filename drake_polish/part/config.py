@@ -1,0 +1,99 @@
+"""The part's configuration (station.part): its shape, size and the generated grid."""
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Optional
+
+from drake_polish.errors import ConfigError, require
+
+PART_SHAPES = ("flat", "cylinder", "sphere", "saddle", "mesh")
+# The default grid (PartConfig.grid_resolution): facets of at most R/25 (2.3°), within the
+# range the part_resolution sweep checked.
+FACETS_PER_RADIUS = 25.0
+MIN_RESOLUTION, MAX_RESOLUTION = 0.004, 0.024
+
+
+@dataclasses.dataclass
+class PartConfig:
+    """The part (station.part).
+
+    Attributes:
+        shape: "flat" (the 400x400x3 mm plate of Section 8.2, models/scene/plate.sdf),
+            "cylinder", "sphere" (a spherical cap), "saddle" or "mesh" (the user's `file`).
+        radius: the cylinder's or sphere's radius; the saddle's principal radius along x (m).
+        radius_y: the saddle's principal radius along y (m); None = radius.
+        axis: the cylinder's axis in the part frame, "x" or "y".
+        convex: True: the surface falls away from the apex (a hood, a roof); False: it rises
+            (a trough). The saddle rises along x and falls along y (False swaps them).
+        file: shape "mesh": a tetrahedral .vtk (used as it is; its top surface, the faces
+            whose outward normal points up, is the working surface) or a triangulated surface
+            .obj (turned into a shell `depth` deep). In metres, in the part frame (its apex,
+            where the tool starts, at the origin), the working surface facing +z; a
+            relative path is taken from the scenario file's folder. A sweep's workers on
+            other machines need the file at the same path.
+        depth: the compliant shell's depth along the normal (m); as the flat plate's box.
+        resolution: the generated surface grid's spacing (m); None = grid_resolution's
+            rule, the smallest radius / 25 within [4, 24] mm: the grid's facets then turn
+            by at most 2.3° (the part_resolution sweep: on R 0.3 m, 12 mm = R/25 matched
+            a 4 mm reference within the seeds' spread and 16 mm doubled the worst force
+            error; on R 0.5 m, 8-24 mm all matched). README, Curved parts.
+    The footprint is the plate support's: a square of side 2·station.plate_support.half_size.
+    """
+    shape: str = "flat"
+    radius: float = 0.5
+    radius_y: Optional[float] = None
+    axis: str = "x"
+    convex: bool = True
+    file: Optional[str] = None
+    depth: float = 0.02
+    resolution: Optional[float] = None
+
+    def smallest_radius(self) -> float:
+        """The smallest principal radius of curvature of an analytic shape (m)."""
+        if self.shape == "saddle" and self.radius_y is not None:
+            return min(self.radius, self.radius_y)
+        return self.radius
+
+    def grid_resolution(self) -> float:
+        """The generated grid's spacing (m): `resolution`, or R_min/25 within [4, 24] mm."""
+        if self.resolution is not None:
+            return self.resolution
+        return min(MAX_RESOLUTION, max(MIN_RESOLUTION, self.smallest_radius() / FACETS_PER_RADIUS))
+
+    @property
+    def curved(self) -> bool:
+        """Whether the part is a generated (or user) shell rather than the flat plate."""
+        return self.shape != "flat"
+
+    def validate(self, half_size: float = 0.2):
+        require(self.shape in PART_SHAPES, "shape", self.shape,
+                f"is not a part shape (choose one of {', '.join(PART_SHAPES)})")
+        if not self.curved:
+            return self
+        require(self.depth > 0, "depth", self.depth, "must be > 0 m")
+        if self.resolution is not None:
+            require(0 < self.resolution <= half_size / 4, "resolution", self.resolution,
+                    f"must lie in (0, {half_size / 4:g}] m (a quarter of the half size)")
+        if self.shape == "mesh":
+            if not self.file:
+                raise ConfigError("shape mesh needs a file (a .vtk or .obj)", key="file")
+            require(Path(self.file).suffix.lower() in (".vtk", ".obj"), "file", self.file,
+                    "must be a .vtk or an .obj")
+            require(Path(self.file).is_file(), "file", self.file, "is not a file")
+            return self
+        require(self.axis in ("x", "y"), "axis", self.axis, "must be x or y")
+        for name in ("radius", "radius_y"):
+            value = getattr(self, name)
+            if value is not None:
+                require(value > 0, name, value, "must be > 0 m")
+        # The footprint must lie inside the cylinder or sphere (and keep slopes sane).
+        # (A saddle's slope at the edge is reach/radius: the same bound keeps it under 42°.)
+        reach = {"cylinder": half_size, "sphere": half_size * math.sqrt(2),
+                 "saddle": half_size}[self.shape]
+        name = ("radius_y" if self.shape == "saddle" and self.radius_y is not None
+                and self.radius_y < self.radius else "radius")
+        require(reach < 0.9 * self.smallest_radius(), name, self.smallest_radius(),
+                f"m is too small for the {2 * half_size:g} m footprint: a {self.shape} must "
+                f"reach {reach:.3f} m from its apex (radius > {reach / 0.9:.3f} m)")
+        return self

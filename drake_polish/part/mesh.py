@@ -1,0 +1,265 @@
+"""Meshes for the parts: the surface grid, the compliant shell of tetrahedra, the visual
+sheet and its inertia, the model file, and the .vtk/.obj readers and writers.
+
+Drake's compliant hydroelastic model needs a tetrahedral mesh whose interior vertices carry
+the pressure: Drake sets each vertex's pressure to E·d/d_max, d its distance to the mesh's
+boundary (geometry/proximity/make_mesh_field.cc). The shell is three vertex layers along the
+surface normal, at 0, -depth/2 and -depth: the middle layer is the interior (d = depth/2 =
+d_max), so the pressure rises as E·(penetration)/(depth/2), exactly the flat plate's
+compliant box of the same depth (models/scene/plate.sdf). Each triangle of the top surface
+makes a prism per layer, split into three tetrahedra by the order of its vertex indices
+(every quad face shared by two prisms is split along the same diagonal, so the mesh is
+conforming), each oriented to a positive volume.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+SHEET_THICKNESS = 0.003  # the visual sheet (m), as the flat plate's
+SHEET_DENSITY = 1200.0   # polycarbonate (kg/m³)
+# The flat plate's contact properties (models/scene/plate.sdf), shared by every part.
+CONTACT_PROPERTIES = {"hydroelastic_modulus": 2.7e5, "hunt_crossley_dissipation": 20.0,
+                      "relaxation_time": 0.002, "mu_static": 0.3, "mu_dynamic": 0.25}
+
+
+def vertex_normals(vertices, triangles) -> np.ndarray:
+    """Area-weighted unit vertex normals of a triangle mesh (on the triangles' winding side)."""
+    v, t = np.asarray(vertices, dtype=float), np.asarray(triangles, dtype=int)
+    face = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])  # 2·area·normal
+    normals = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(normals, t[:, k], face)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return normals
+
+
+def grid_surface(surface, resolution: float):
+    """(vertices, triangles) of a structured grid over the surface's footprint, with
+    counter-clockwise triangles seen from +z."""
+    x0, x1, y0, y1 = surface.bounds
+    nx = max(2, int(math.ceil((x1 - x0) / resolution))) + 1
+    ny = max(2, int(math.ceil((y1 - y0) / resolution))) + 1
+    xs, ys = np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
+    vertices = np.array([(x, y, surface.height(x, y)) for y in ys for x in xs])
+    triangles = []
+    for j in range(ny - 1):
+        for i in range(nx - 1):
+            a, b = j * nx + i, j * nx + i + 1
+            c, d = a + nx, b + nx
+            triangles += [(a, b, d), (a, d, c)]
+    return vertices, np.array(triangles)
+
+
+def shell_tetrahedra(vertices, triangles, normals, depth: float):
+    """(points, tetrahedra, inverted) of the shell: layers at 0, -depth/2, -depth along the
+    normals, each prism split by its vertices' index order, every tetrahedron oriented to a
+    positive volume. `triangles` must face +z (counter-clockwise seen from above). A prism
+    that is not folded gives its three tetrahedra the sign set by whether sorting its
+    triangle's vertices kept the winding; `inverted` counts those of the other sign (or
+    none): the surface folds within `depth` of itself there."""
+    v = np.asarray(vertices, dtype=float)
+    n = len(v)
+    points = np.vstack([v - k * 0.5 * depth * np.asarray(normals) for k in range(3)])
+    tets, expected = [], []
+    for layer in range(2):
+        top, bottom = layer * n, (layer + 1) * n
+        for tri in triangles:
+            tri = [int(x) for x in tri]
+            i, j, k = sorted(tri)
+            kept = (i, j, k) in ((tri[0], tri[1], tri[2]), (tri[1], tri[2], tri[0]),
+                                 (tri[2], tri[0], tri[1]))
+            tets += [(top + i, top + j, top + k, bottom + i),
+                     (top + j, top + k, bottom + i, bottom + j),
+                     (top + k, bottom + i, bottom + j, bottom + k)]
+            expected += [-1.0 if kept else 1.0] * 3
+    tets, expected = np.array(tets), np.array(expected)
+    sign = np.sign(tetrahedra_volumes(points, tets))
+    inverted = int(np.sum(sign != expected))
+    flip = expected < 0
+    tets[flip, 1], tets[flip, 2] = tets[flip, 2].copy(), tets[flip, 1].copy()
+    return points, tets, inverted
+
+
+def tetrahedra_volumes(points, tets) -> np.ndarray:
+    """Signed volumes of the tetrahedra (m³); Drake's orientation makes them positive."""
+    p = np.asarray(points)[np.asarray(tets)]
+    return np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]),
+                     p[:, 3] - p[:, 0]) / 6.0
+
+
+def write_vtk(path, points, tets):
+    """A legacy ASCII VTK unstructured grid of tetrahedra (Drake reads it)."""
+    lines = ["# vtk DataFile Version 3.0", "drake_polish part", "ASCII",
+             "DATASET UNSTRUCTURED_GRID", f"POINTS {len(points)} double"]
+    lines += [f"{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}" for p in points]
+    lines.append(f"CELLS {len(tets)} {5 * len(tets)}")
+    lines += [f"4 {t[0]} {t[1]} {t[2]} {t[3]}" for t in tets]
+    lines.append(f"CELL_TYPES {len(tets)}")
+    lines += ["10"] * len(tets)
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def read_vtk(path):
+    """(points, tetrahedra) of a legacy ASCII VTK unstructured grid of tetrahedra."""
+    tokens = Path(path).read_text().split()
+    try:
+        i = tokens.index("POINTS")
+        n = int(tokens[i + 1])
+        points = np.array(tokens[i + 3:i + 3 + 3 * n], dtype=float).reshape(n, 3)
+        i = tokens.index("CELLS")
+        m = int(tokens[i + 1])
+        cells = np.array(tokens[i + 3:i + 3 + 5 * m], dtype=int).reshape(m, 5)
+    except (ValueError, IndexError) as error:
+        raise ValueError(f"{path}: not a legacy ASCII VTK file of tetrahedra ({error})")
+    if not np.all(cells[:, 0] == 4):
+        raise ValueError(f"{path}: every cell must be a tetrahedron (4 points)")
+    return points, cells[:, 1:]
+
+
+def read_obj(path):
+    """(vertices, triangles) of a Wavefront .obj (polygons fanned into triangles)."""
+    vertices, triangles = [], []
+    for line in Path(path).read_text().splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            vertices.append([float(x) for x in parts[1:4]])
+        elif parts[0] == "f":
+            ids = [int(p.split("/")[0]) for p in parts[1:]]
+            ids = [i - 1 if i > 0 else len(vertices) + i for i in ids]
+            triangles += [(ids[0], ids[k], ids[k + 1]) for k in range(1, len(ids) - 1)]
+    if not vertices or not triangles:
+        raise ValueError(f"{path}: no vertices or faces")
+    return np.array(vertices), np.array(triangles)
+
+
+def top_surface(points, tets, crease_deg: float = 60.0):
+    """(vertices, triangles) of the tetrahedral mesh's working surface, re-indexed: the
+    boundary faces reached from the most level upward-facing one without crossing a crease
+    sharper than `crease_deg` (so that a shell's side walls, square to its surface, stay
+    out however steep the surface is at its edge), wound to face up."""
+    points = np.asarray(points, dtype=float)
+    faces = {}
+    for tet in tets:
+        for drop in range(4):
+            face = tuple(int(tet[k]) for k in range(4) if k != drop)
+            faces.setdefault(tuple(sorted(face)), []).append((face, int(tet[drop])))
+    boundary, normals = [], []
+    for entries in faces.values():
+        if len(entries) != 1:
+            continue
+        (a, b, c), opposite = entries[0]
+        normal = np.cross(points[b] - points[a], points[c] - points[a])
+        if normal @ (points[opposite] - points[a]) > 0:  # outward, away from its tetrahedron
+            normal, (b, c) = -normal, (c, b)
+        boundary.append((a, b, c))
+        normals.append(normal / np.linalg.norm(normal))
+    normals = np.array(normals)
+    if not np.any(normals[:, 2] > 0):
+        raise ValueError("the tetrahedral mesh has no upward-facing boundary")
+    seed = int(np.argmax(normals[:, 2]))  # the most level face: on the surface, never a wall
+    edges = {}
+    for f, (a, b, c) in enumerate(boundary):
+        for e in ((a, b), (b, c), (c, a)):
+            edges.setdefault((min(e), max(e)), []).append(f)
+    cos_crease = math.cos(math.radians(crease_deg))
+    kept, stack = {seed}, [seed]
+    while stack:
+        f = stack.pop()
+        a, b, c = boundary[f]
+        for e in ((a, b), (b, c), (c, a)):
+            for g in edges[(min(e), max(e))]:
+                if g not in kept and normals[f] @ normals[g] > cos_crease:
+                    kept.add(g)
+                    stack.append(g)
+    top = [boundary[f] for f in sorted(kept)]
+    used = np.unique(np.array(top))
+    index = {int(k): i for i, k in enumerate(used)}
+    return points[used], np.array([[index[k] for k in tri] for tri in top])
+
+
+def upward(vertices, triangles):
+    """The triangles reordered to face +z."""
+    v, t = np.asarray(vertices), np.array(triangles)
+    nz = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])[:, 2]
+    t[nz < 0, 1], t[nz < 0, 2] = t[nz < 0, 2].copy(), t[nz < 0, 1].copy()
+    return t
+
+
+def _boundary_edges(triangles):
+    """Edges used by one triangle only, in the triangle's winding."""
+    count = {}
+    for tri in triangles:
+        for k in range(3):
+            a, b = int(tri[k]), int(tri[(k + 1) % 3])
+            count.setdefault((min(a, b), max(a, b)), []).append((a, b))
+    return [e[0] for e in count.values() if len(e) == 1]
+
+
+def sheet_obj(vertices, triangles, normals, thickness=SHEET_THICKNESS) -> str:
+    """The visual sheet: the top surface, its offset `thickness` below and the edge strip."""
+    v = np.asarray(vertices)
+    n = len(v)
+    bottom = v - thickness * np.asarray(normals)
+    lines = [f"v {p[0]:.6f} {p[1]:.6f} {p[2]:.6f}" for p in np.vstack([v, bottom])]
+    faces = [(a, b, c) for a, b, c in triangles]
+    faces += [(a + n, c + n, b + n) for a, b, c in triangles]
+    for a, b in _boundary_edges(triangles):
+        faces += [(b, a, a + n), (b, a + n, b + n)]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    return "\n".join(lines) + "\n"
+
+
+def sheet_inertia(vertices, triangles, thickness=SHEET_THICKNESS, density=SHEET_DENSITY):
+    """(mass, centre of mass, 3x3 inertia about it) of the sheet under the surface, each
+    triangle's mass at its centroid half a thickness below."""
+    v, t = np.asarray(vertices), np.asarray(triangles)
+    cross = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+    area = 0.5 * np.linalg.norm(cross, axis=1)
+    unit = cross / (2 * area[:, None])
+    points = v[t].mean(axis=1) - 0.5 * thickness * unit
+    m = density * thickness * area
+    mass = float(m.sum())
+    com = (m[:, None] * points).sum(axis=0) / mass
+    r = points - com
+    inertia = np.einsum("i,ij->j", m, r * r).sum() * np.eye(3) - np.einsum("i,ij,ik->jk", m, r, r)
+    return mass, com, inertia
+
+
+def part_sdf(mass, com, inertia, props=CONTACT_PROPERTIES) -> str:
+    I = inertia
+    return f"""<?xml version="1.0"?>
+<!-- Generated by drake_polish.part: a curved shell, body frame at the surface's apex. -->
+<sdf version="1.9">
+  <model name="plate">
+    <link name="plate">
+      <inertial>
+        <pose>{com[0]:.9g} {com[1]:.9g} {com[2]:.9g} 0 0 0</pose>
+        <mass>{mass:.9g}</mass>
+        <inertia>
+          <ixx>{I[0, 0]:.9g}</ixx><ixy>{I[0, 1]:.9g}</ixy><ixz>{I[0, 2]:.9g}</ixz>
+          <iyy>{I[1, 1]:.9g}</iyy><iyz>{I[1, 2]:.9g}</iyz><izz>{I[2, 2]:.9g}</izz>
+        </inertia>
+      </inertial>
+      <visual name="sheet">
+        <geometry><mesh><uri>part.obj</uri></mesh></geometry>
+        <material><diffuse>0.8 0.15 0.1 0.9</diffuse></material>
+      </visual>
+      <collision name="sheet">
+        <geometry><mesh><uri>part.vtk</uri></mesh></geometry>
+        <drake:proximity_properties>
+          <drake:compliant_hydroelastic/>
+          <drake:hydroelastic_modulus>{props['hydroelastic_modulus']:g}</drake:hydroelastic_modulus>
+          <drake:hunt_crossley_dissipation>{props['hunt_crossley_dissipation']:g}</drake:hunt_crossley_dissipation>
+          <drake:relaxation_time>{props['relaxation_time']:g}</drake:relaxation_time>
+          <drake:mu_static>{props['mu_static']:g}</drake:mu_static>
+          <drake:mu_dynamic>{props['mu_dynamic']:g}</drake:mu_dynamic>
+        </drake:proximity_properties>
+      </collision>
+    </link>
+  </model>
+</sdf>
+"""

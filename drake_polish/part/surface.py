@@ -1,0 +1,203 @@
+"""Working surfaces z = f(x, y) of the parts, in the part frame: analytic and meshed.
+
+`part_surface(config, half_size)` is the part's surface (None for the flat plate); it reads
+a user's mesh file but writes nothing.
+"""
+
+import dataclasses
+import functools
+import hashlib
+import json
+import math
+from pathlib import Path
+from typing import Optional, Tuple
+
+import numpy as np
+
+from drake_polish.part.config import PartConfig
+from drake_polish.part.mesh import (SHEET_THICKNESS, read_obj, read_vtk, top_surface,
+                                    upward, vertex_normals)
+
+
+class Surface:
+    """The working surface z = f(x, y) of a part, in the part frame (m), over its footprint.
+
+    Plain-float methods (they run at every plant step): height, normal (unit, outward),
+    and `bounds` (x_min, x_max, y_min, y_max) of the footprint.
+    """
+
+    bounds: Tuple[float, float, float, float]
+
+    def height(self, x: float, y: float) -> float:
+        raise NotImplementedError
+
+    def normal(self, x: float, y: float) -> Tuple[float, float, float]:
+        raise NotImplementedError
+
+    def clamp(self, x: float, y: float) -> Tuple[float, float]:
+        """(x, y) clamped to the footprint."""
+        x0, x1, y0, y1 = self.bounds
+        return min(max(x, x0), x1), min(max(y, y0), y1)
+
+    def height_above(self, p, iterations: int = 4):
+        """(height, normal): point p's height above the surface along the normal at its
+        nearest surface point, and that normal (part frame; fixed-point iteration from the
+        point below p; one iteration: along the normal at the point below p)."""
+        x, y = self.clamp(p[0], p[1])
+        for _ in range(iterations):
+            n = self.normal(x, y)
+            h = (p[0] - x) * n[0] + (p[1] - y) * n[1] + (p[2] - self.height(x, y)) * n[2]
+            x, y = self.clamp(p[0] - h * n[0], p[1] - h * n[1])
+        return float(h), n
+
+    @functools.cached_property
+    def lowest(self) -> float:
+        """The surface's lowest height over its footprint (m; sampled on a 41 x 41 grid)."""
+        x0, x1, y0, y1 = self.bounds
+        return float(min(self.height(x, y) for x in np.linspace(x0, x1, 41)
+                         for y in np.linspace(y0, y1, 41)))
+
+    def project_vertical(self, a, d, iterations: int = 8):
+        """The point where the line a + t·d (part frame, d not horizontal) meets the
+        surface: fixed-point iteration from the tangent plane at the apex."""
+        t = -a[2] / d[2]
+        for _ in range(iterations):
+            x, y = a[0] + t * d[0], a[1] + t * d[1]
+            t = (self.height(*self.clamp(x, y)) - a[2]) / d[2]
+        return (a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2])
+
+
+class AnalyticSurface(Surface):
+    """A cylinder, a sphere cap or a saddle with its apex at the origin (PartConfig)."""
+
+    def __init__(self, config: PartConfig, half_size: float):
+        self.shape = config.shape
+        self.sign = -1.0 if config.convex else 1.0
+        self.r = float(config.radius)
+        self.r_y = float(config.radius_y if config.radius_y is not None else config.radius)
+        self.along_x = config.axis == "x"
+        self.bounds = (-half_size, half_size, -half_size, half_size)
+
+    def _gradient(self, x, y):
+        """(f, ∂f/∂x, ∂f/∂y)."""
+        s, R = self.sign, self.r
+        if self.shape == "cylinder":
+            w = y if self.along_x else x
+            root = math.sqrt(R * R - w * w)
+            f, g = s * (R - root), s * w / root
+            return (f, 0.0, g) if self.along_x else (f, g, 0.0)
+        if self.shape == "sphere":
+            root = math.sqrt(R * R - x * x - y * y)
+            return s * (R - root), s * x / root, s * y / root
+        # Saddle: the quadric with principal radii r (x) and r_y (y) at the apex.
+        return (-s * (0.5 * x * x / R - 0.5 * y * y / self.r_y), -s * x / R, s * y / self.r_y)
+
+    def height(self, x, y):
+        return self._gradient(x, y)[0]
+
+    def normal(self, x, y):
+        _, fx, fy = self._gradient(x, y)
+        k = 1.0 / math.sqrt(1.0 + fx * fx + fy * fy)
+        return (-fx * k, -fy * k, k)
+
+
+class MeshSurface(Surface):
+    """A triangulated height field (the top of a user's mesh): heights interpolated in each
+    triangle, normals from the area-weighted vertex normals (a smooth surface's, not the
+    facets')."""
+
+    def __init__(self, vertices, triangles, cell: float = 0.02):
+        self.vertices = np.asarray(vertices, dtype=float)
+        self.triangles = np.asarray(triangles, dtype=int)
+        self.vertex_normals = vertex_normals(self.vertices, self.triangles)
+        v = self.vertices
+        self.bounds = (float(v[:, 0].min()), float(v[:, 0].max()),
+                       float(v[:, 1].min()), float(v[:, 1].max()))
+        # Triangles bucketed on an xy grid for the lookup.
+        self._cell = cell
+        self._buckets = {}
+        for t, tri in enumerate(self.triangles):
+            p = v[tri]
+            i0, i1 = (int(math.floor(c / cell)) for c in (p[:, 0].min(), p[:, 0].max()))
+            j0, j1 = (int(math.floor(c / cell)) for c in (p[:, 1].min(), p[:, 1].max()))
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    self._buckets.setdefault((i, j), []).append(t)
+
+    def _locate(self, x, y):
+        """(triangle, barycentric weights) of the point, or the nearest vertex's triangle."""
+        key = (int(math.floor(x / self._cell)), int(math.floor(y / self._cell)))
+        best = None
+        for t in self._buckets.get(key, ()):
+            a, b, c = self.vertices[self.triangles[t]]
+            det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+            if det == 0:
+                continue
+            w1 = ((x - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (y - a[1])) / det
+            w2 = ((b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1])) / det
+            w = (1 - w1 - w2, w1, w2)
+            worst = min(w)
+            if best is None or worst > best[2]:
+                best = (t, w, worst)
+            if worst >= 0:
+                break
+        if best is None:  # off the mesh: the nearest vertex, flat around it
+            k = int(np.argmin((self.vertices[:, 0] - x) ** 2 + (self.vertices[:, 1] - y) ** 2))
+            t = int(np.flatnonzero((self.triangles == k).any(axis=1))[0])
+            corner = list(self.triangles[t]).index(k)
+            return t, tuple(1.0 if i == corner else 0.0 for i in range(3))
+        return best[0], best[1]
+
+    def height(self, x, y):
+        t, w = self._locate(x, y)
+        z = self.vertices[self.triangles[t], 2]
+        return float(w[0] * z[0] + w[1] * z[1] + w[2] * z[2])
+
+    def normal(self, x, y):
+        t, w = self._locate(x, y)
+        n = np.asarray(w) @ self.vertex_normals[self.triangles[t]]
+        n = n / np.linalg.norm(n)
+        return (float(n[0]), float(n[1]), float(n[2]))
+
+
+def surface_key(config: PartConfig, half_size: float) -> str:
+    """What identifies a part's surface and mesh: its parameters (a mesh file by its
+    contents) and the footprint."""
+    fields = dataclasses.asdict(config)
+    fields["resolution"] = config.grid_resolution() if config.shape != "mesh" else None
+    fields["file"] = None
+    if config.shape == "mesh":
+        fields["file_sha"] = hashlib.sha256(Path(config.file).read_bytes()).hexdigest()
+    fields["half_size"] = half_size
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
+
+
+_SURFACES = {}
+
+
+def part_surface(config: PartConfig, half_size: float) -> Optional[Surface]:
+    """The working surface of the part (None for the flat plate: z = 0, n = +z)."""
+    if not config.curved:
+        return None
+    key = surface_key(config, half_size)
+    if key not in _SURFACES:
+        if config.shape != "mesh":
+            _SURFACES[key] = AnalyticSurface(config, half_size)
+        else:
+            vertices, triangles = _user_top_surface(config)
+            _SURFACES[key] = MeshSurface(vertices, triangles)
+    return _SURFACES[key]
+
+
+def _user_top_surface(config: PartConfig):
+    if Path(config.file).suffix.lower() == ".vtk":
+        return top_surface(*read_vtk(config.file))
+    vertices, triangles = read_obj(config.file)
+    return vertices, upward(vertices, triangles)
+
+
+def rest_height(config: PartConfig, half_size: float) -> float:
+    """How high the part frame (the apex) sits above the table at rest (m): the sheet's
+    lowest point on the table."""
+    surface = part_surface(config, half_size)
+    return SHEET_THICKNESS if surface is None else SHEET_THICKNESS - surface.lowest
