@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import traceback
 from pathlib import Path
@@ -35,7 +36,8 @@ def resolve_scenario(name: str) -> Path:
 
 def cmd_run(args) -> int:
     from drake_polish.experiments.batch import run_batch
-    from drake_polish.experiments.report import write_comparison
+    from drake_polish.experiments.output import check_file_target, check_target, run_targets
+    from drake_polish.experiments.report import is_comparison_table, write_comparison
     from drake_polish.experiments.run import RunOptions
     from drake_polish.experiments.scenarios import load_scenario, prepare_scenario
     names = args.scenarios or list(COMPARISON)
@@ -44,14 +46,14 @@ def cmd_run(args) -> int:
         raise UsageError(f"{args.duration} must be a finite number > 0 s", key="--duration",
                          value=args.duration)
     out = Path(args.out) if args.out else Path("results")
-    single = len(paths) == 1 and args.scenarios
-    targets = [out if single and args.out else out / p.stem for p in paths]
-    if not args.force:
-        # Refuse before anything runs: earlier results are never silently overwritten.
-        for target in targets + ([] if args.scenarios else [out / "comparison.md"]):
-            if target.exists():
-                raise UsageError("exists; choose another --out or pass --force to replace it",
-                                 file=target)
+    single = bool(len(paths) == 1 and args.scenarios and args.out)
+    targets = run_targets(out, [p.stem for p in paths], single)
+    # Refuse before anything runs: --force replaces only earlier run folders (and the
+    # main job's comparison table), never anything else a user has.
+    for path, target in zip(paths, targets):
+        check_target(target, "run", args.force, suggestion=out / path.stem if single else None)
+    if not args.scenarios:
+        check_file_target(out / "comparison.md", args.force, is_comparison_table)
     if not (args.realtime_rate >= 0 and math.isfinite(args.realtime_rate)):
         raise UsageError(f"{args.realtime_rate} must be a finite number >= 0 (0: as fast as "
                          f"it goes)", key="--realtime-rate", value=args.realtime_rate)
@@ -62,7 +64,7 @@ def cmd_run(args) -> int:
     loaded = [prepare_scenario(load_scenario(path)) for path in paths]
     options = RunOptions(duration=args.duration, recording=not args.no_recording,
                          graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
-                         realtime_rate=args.realtime_rate)
+                         realtime_rate=args.realtime_rate, hold_viewer=args.meshcat)
     if args.meshcat or args.graphviz:
         jobs = 1  # one live viewer at a time; the graph is of the diagram in this process
     results = run_batch(paths, loaded, targets, options, jobs)
@@ -74,23 +76,39 @@ def cmd_run(args) -> int:
     return 0
 
 
+FK_LABELS = {
+    "q": "q: the joint angles (rad), right_j0 ... right_j6",
+    "X_base_flange": "X_base_flange: the flange (DH frame 7) in the arm's base frame (4x4, m)",
+    "p_flange": "p_flange: [x y z (m), alpha beta gamma (rad)] of the flange, "
+                "R = Rx(alpha)·Ry(beta)·Rz(gamma) (the paper's angles)",
+    "J_flange": "J_flange: the analytic Jacobian dp/dq of p_flange (6x7; rows x y z alpha "
+                "beta gamma, columns the joints)",
+    "Jn_flange": "Jn_flange: the geometric Jacobian in the flange frame (6x7; rows vx vy vz "
+                 "(m/s) then wx wy wz (rad/s), per rad/s of each joint)",
+    "X_base_tool": "X_base_tool: the tool centre point (TCP, the face's centre) in the base "
+                   "frame (4x4, m)",
+    "p_tool": "p_tool: [x y z (m), alpha beta gamma (rad)] of the TCP, as p_flange",
+    "J_tool": "J_tool: the analytic Jacobian of p_tool (6x7, rows as J_flange)",
+    "Jn_tool": "Jn_tool: the geometric Jacobian in the TCP frame (6x7, rows as Jn_flange; "
+               "Level 1 uses its rows vz, wx, wy)",
+}
+
+
 def cmd_fk(args) -> int:
     import numpy as np
     if len(args.q) != 7:
-        raise UsageError(f"fk needs 7 joint angles (rad), got {len(args.q)}")
-    try:
-        q = np.array([float(v) for v in args.q])
-    except ValueError as e:
-        raise UsageError(f"fk: joint angles must be numbers ({e})") from e
+        raise UsageError(f"fk needs the 7 joint angles Q0 ... Q6 (rad), got {len(args.q)}")
+    q = np.array(args.q, dtype=float)
     if not np.all(np.isfinite(q)):
-        raise UsageError("fk: joint angles must be finite numbers")
+        raise UsageError("fk: joint angles must be finite numbers (rad)")
     from drake_polish.kinematics import forward_kinematics_report
     report = forward_kinematics_report(q)
     if args.json:
         print(json.dumps(report))
     else:
         for key, value in report.items():
-            print(f"{key}:\n{np.array2string(np.array(value), precision=6, suppress_small=True)}")
+            print(FK_LABELS.get(key, key))
+            print(np.array2string(np.array(value), precision=6, suppress_small=True))
     return 0
 
 
@@ -137,6 +155,10 @@ def cmd_bench(args) -> int:
     names = args.scenarios or ["comparison_asg"]
     for name in names:
         resolve_scenario(name)
+    if args.json:
+        from drake_polish.experiments.bench import is_bench_json
+        from drake_polish.experiments.output import check_file_target
+        check_file_target(Path(args.json), args.force, is_bench_json)
     print(main_bench(names, args.duration, args.window, args.json, args.readme,
                      parallel=not args.serial))
     return 0
@@ -147,82 +169,164 @@ def cmd_design(args) -> int:
     return run_design(args)
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse, as users of command-line tools expect it: no silent abbreviations of
+    flags, and a wrong flag gets the subcommand's usage and the closest flag."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):
+        import difflib
+        unknown = re.findall(r"(--?[\w-]+)", message.split(":", 1)[1]) \
+            if message.startswith("unrecognized arguments") else []
+        flags = [o for action in self._actions for o in action.option_strings]
+        hints = []
+        for word in unknown:
+            close = difflib.get_close_matches(word.split("=")[0], flags, n=1, cutoff=0.6)
+            if close:
+                hints.append(f"{word}: did you mean {close[0]}?")
+        self.print_usage(sys.stderr)
+        text = f"{self.prog}: error: {message}"
+        if hints:
+            text += " (" + "; ".join(hints) + ")"
+        self.exit(2, text + "\n")
+
+
+def _examples(*lines: str) -> str:
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from drake_polish import __version__
+    parser = Parser(
         prog="drake-polish",
         description="Force-controlled robotic polishing on Drake: adaptive sliding-mode "
-                    "force control with task priority (Solanes et al.).")
-    sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run scenarios and write their results folders")
+                    "force control with task priority (Solanes et al.).",
+        epilog=_examples("drake-polish run                       # the main job: five force laws",
+                         "drake-polish run comparison_asg --out results/asg",
+                         "drake-polish sweep law_by_seed --out results/law_by_seed"))
+    parser.add_argument("--version", action="version", version=f"drake-polish {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser, metavar="COMMAND")
+    parser.subcommands = sub.choices  # name -> its parser (for errors in its own words)
+    run = sub.add_parser(
+        "run", help="run scenarios and write their results folders",
+        description="Run scenarios and write their results folders (metrics.json, log.npz, "
+                    "plots/, recording.html).",
+        epilog=_examples(
+            "drake-polish run                                   # the main job, into results/",
+            "drake-polish run comparison_asg --out results/asg  # one scenario: --out is its folder",
+            "drake-polish run dynamic reorientation --out results   # several: one folder each"))
     run.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                      help="scenario files or names of shipped ones (default: the Section 8.2 "
                           "comparison for FSG, ASG, admittance, PI and impedance, plus a "
                           "comparison table)")
-    run.add_argument("--out", help="results folder (default: results/<scenario>)")
-    run.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    run.add_argument("--out", metavar="DIR",
+                     help="with one scenario, its results folder; with several (or none), "
+                          "the folder that gets one results folder per scenario "
+                          "(default: results/<scenario>)")
+    run.add_argument("--duration", type=float, metavar="S",
+                     help="simulated seconds (default: the scenario's)")
     run.add_argument("--no-recording", action="store_true", help="skip the Meshcat recording")
     run.add_argument("--graphviz", action="store_true", help="write the diagram's graph")
     run.add_argument("--meshcat", action="store_true", help="watch the run live in Meshcat "
-                     "(prints its URL; paced at --realtime-rate; runs one at a time)")
-    run.add_argument("--realtime-rate", type=float, default=1.0,
+                     "(prints its URL; paced at --realtime-rate; one run at a time; the "
+                     "viewer stays open, replaying the run, until Ctrl-C)")
+    run.add_argument("--realtime-rate", type=float, default=1.0, metavar="RATE",
                      help="with --meshcat, the pace: 1 = real time (default), 0 = as fast as "
                           "it goes")
-    run.add_argument("--force", action="store_true", help="replace an existing results folder")
-    run.add_argument("--jobs", type=int, help="scenarios run at once, one process each "
-                                              "(default: one per core, at most one per "
-                                              "scenario)")
+    run.add_argument("--force", action="store_true",
+                     help="replace an earlier run's results folder (never anything else)")
+    run.add_argument("--jobs", type=int, metavar="N",
+                     help="scenarios run at once, one worker process each (default: one per "
+                          "core, at most one per scenario)")
     run.set_defaults(func=cmd_run)
-    sweep = sub.add_parser("sweep", help="run a grid of scenario variants on Dask")
-    sweep.add_argument("sweep", metavar="SWEEP.yaml", help="a sweep file (kind: sweep) or "
-                                                          "the name of a shipped one")
-    sweep.add_argument("--out", help="the sweep's folder (default: results/<sweep name>)")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: one "
-                                                   "per core)")
-    sweep.add_argument("--scheduler", help="an existing Dask scheduler, e.g. "
-                                           "tcp://host:8786 (no local cluster)")
-    sweep.add_argument("--resume", action="store_true", help="continue an existing folder: "
-                       "skip finished runs, rerun failed or missing ones")
-    sweep.add_argument("--force", action="store_true", help="replace an existing folder")
-    sweep.add_argument("--duration", type=float, help="simulated seconds of every run")
+    sweep = sub.add_parser(
+        "sweep", help="run a grid of scenario variants on Dask",
+        description="Run every combination of a sweep file's axes over its base scenario, on "
+                    "Dask (a local cluster, or --scheduler).",
+        epilog=_examples("drake-polish sweep law_by_seed --out results/law_by_seed",
+                         "drake-polish sweep law_by_seed --out results/law_by_seed --resume",
+                         "drake-polish sweep my_sweep.yaml --scheduler tcp://10.0.0.1:8786"))
+    sweep.add_argument("sweep", metavar="SWEEP", help="a sweep file (kind: sweep) or the name "
+                                                      "of a shipped one")
+    sweep.add_argument("--out", metavar="DIR",
+                       help="the sweep's folder (default: results/<sweep name>)")
+    sweep.add_argument("--workers", type=int, metavar="N",
+                       help="local worker processes (default: one per core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, "
+                                                              "e.g. tcp://host:8786")
+    sweep.add_argument("--resume", action="store_true", help="continue an earlier sweep's "
+                       "folder: skip finished runs, rerun failed or missing ones")
+    sweep.add_argument("--force", action="store_true",
+                       help="replace an earlier sweep's folder (never anything else)")
+    sweep.add_argument("--duration", type=float, metavar="S",
+                       help="simulated seconds of every run")
     sweep.add_argument("--recording", action="store_true", help="write each run's recording")
     sweep.set_defaults(func=cmd_sweep)
-    map_ = sub.add_parser("map", help="rewrite a finished sweep folder's map (map.md, "
-                                       "plots/map.png) from its runs.csv")
+    map_ = sub.add_parser(
+        "map", help="rewrite a finished sweep's map (map.md, plots/map.png) from runs.csv",
+        epilog=_examples("drake-polish map results/hand_disturbance"))
     map_.add_argument("folder", metavar="DIR", help="a sweep's folder")
     map_.set_defaults(func=cmd_map)
-    bench = sub.add_parser("bench", help="speed and accuracy of the defaults beside a 1 ms "
-                                          "reference")
+    bench = sub.add_parser(
+        "bench", help="speed and accuracy of the defaults beside a 1 ms reference",
+        epilog=_examples("drake-polish bench                       # comparison_asg",
+                         "drake-polish bench comparison_fsg comparison_asg --duration 30"))
     bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                        help="scenario files or shipped names (default: comparison_asg)")
-    bench.add_argument("--duration", type=float, help="simulated seconds (default: the "
-                                                      "scenario's)")
-    bench.add_argument("--window", type=float, default=10.0,
+    bench.add_argument("--duration", type=float, metavar="S",
+                       help="simulated seconds (default: the scenario's)")
+    bench.add_argument("--window", type=float, default=10.0, metavar="S",
                        help="seconds of the instrumented run that splits a step (default 10)")
-    bench.add_argument("--json", help="also write the measurements to this file")
-    bench.add_argument("--readme", help="replace the bench section of this README")
+    bench.add_argument("--json", metavar="FILE", help="also write the measurements to FILE")
+    bench.add_argument("--force", action="store_true",
+                       help="replace an earlier bench's --json file")
+    # For the maintainers: regenerate the bench section of docs/performance.md.
+    bench.add_argument("--readme", help=argparse.SUPPRESS)
     bench.add_argument("--serial", action="store_true",
                        help="run the two configurations one after the other")
     bench.set_defaults(func=cmd_bench)
-    fk = sub.add_parser("fk", help="forward kinematics and Jacobians at a configuration")
-    fk.add_argument("q", nargs="*", metavar="Q", help="7 joint angles (rad)")
+    fk = sub.add_parser(
+        "fk", help="forward kinematics and Jacobians at a configuration",
+        usage="drake-polish fk [-h] [--json] Q0 Q1 Q2 Q3 Q4 Q5 Q6",
+        description="The paper's pose p and Jacobians J, Jn of the flange and of the tool "
+                    "centre point at seven joint angles.",
+        epilog=_examples("drake-polish fk 0.003 -0.577 0.002 2.044 -0.067 0.104 3.382",
+                         "drake-polish fk 0 -0.5 0 2 0 0.1 3.4 --json"))
+    fk.add_argument("q", nargs="*", type=float, metavar="Q0 ... Q6",
+                    help="the seven joint angles (rad), right_j0 ... right_j6 (required)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
     fk.set_defaults(func=cmd_fk)
-    design = sub.add_parser("design", help="Section 6: propose or check control parameters")
-    try:
-        from drake_polish.design_cli import add_design_arguments
-        add_design_arguments(design)
-    except ImportError:
-        pass
+    design = sub.add_parser(
+        "design", help="Section 6: propose or check control parameters",
+        epilog=_examples("drake-polish design --f-fc 73 --f-rc 30",
+                         "drake-polish design --check --ts 0.02 --kc 0.07"))
+    from drake_polish.design_cli import add_design_arguments
+    add_design_arguments(design)
     design.set_defaults(func=cmd_design)
     return parser
 
 
 def main(argv=None) -> int:
     parser = make_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:
+        parser.print_help()
+        return 0
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as e:  # argparse already printed its one-line usage error.
+        args, unknown = parser.parse_known_args(argv)
+        if unknown:
+            # Reported by the subcommand's own parser: its usage, its closest flag.
+            owner = parser.subcommands.get(getattr(args, "command", None), parser)
+            owner.error(f"unrecognized arguments: {' '.join(unknown)}")
+    except SystemExit as e:  # argparse already printed its usage and error (or the help).
         return 2 if e.code not in (0, None) else 0
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 0
     try:
         return args.func(args)
     except DrakePolishError as e:

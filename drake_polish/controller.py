@@ -24,6 +24,7 @@ MakeBaselineForceLaw); another law replaces it by building a Diagram with the sa
 """
 
 import dataclasses
+import math
 from typing import List, Optional
 
 import numpy as np
@@ -104,7 +105,7 @@ class ControllerConfig:
 
     def validate(self, num_joints: Optional[int] = None):
         """ConfigError naming the field (relative to the controller) that cannot be used."""
-        require(self.period > 0, "period", self.period, "must be > 0 s")
+        require(0 < self.period < math.inf, "period", self.period, "must be a finite number > 0 s")
         require(self.sensor_filter.cutoff_hz > 0, "sensor_filter.cutoff_hz",
                 self.sensor_filter.cutoff_hz, "must be > 0 Hz")
         require(0 <= self.rcond < 1, "rcond", self.rcond, "must lie in [0, 1)")

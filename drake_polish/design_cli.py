@@ -80,14 +80,30 @@ def run_design(args) -> int:
     except ValueError as error:
         print(f"drake-polish design: invalid input: {error}", file=sys.stderr)
         return 2
-    print(design_table(design))
+    if args.check:
+        # The verdict first, once; then what it was checked against.
+        kc_text = ", ".join(f"{k:g}" for k in kc)
+        print(f"Check (Section 6) of Ts = {given_or(args.ts, design.ts):g} s, Kc = [{kc_text}] s, "
+              f"K_T,v = {given_or(args.k_tv, design.k_tv):g}, "
+              f"K_T,p = {given_or(args.k_tp, design.k_tp):g}, "
+              f"K3,v = {given_or(args.k3v, design.k3v):g}, "
+              f"K3,p = {given_or(args.k3p, design.k3p):g} at f_FC = {design.f_fc_hz:g} Hz, "
+              f"f_RC = {design.f_rc_hz:g} Hz: "
+              + (f"{len(violations)} rule(s) broken" if violations else "every rule holds"))
+        for violation in violations:
+            print(f"  {violation}")
+        print()
+        print("The proposal for these f_FC and f_RC, for comparison:")
+        print(design_table(design, checks=False))
+    else:
+        print(design_table(design))
     print(design_yaml(design, layout=args.yaml_layout), end="")
     print()
-    print(baselines, end="")
     if args.check:
-        print()
-        for violation in violations:
-            print(violation)
-        if not violations:
-            print("check: all rules hold")
+        print("At the checked Kc:")
+    print(baselines, end="")
     return 1 if violations else 0
+
+
+def given_or(value, proposed):
+    return proposed if value is None else value

@@ -54,6 +54,7 @@ Imperfections the controller must tolerate, with their magnitudes:
 """
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import List, Optional
 
@@ -200,8 +201,8 @@ class StationConfig:
                 f"needs a SAP-based approximation)")
         require(plant.contact_model in CONTACT_MODELS, "plant.contact_model",
                 plant.contact_model, f"is not one of {', '.join(CONTACT_MODELS)}")
-        require(plant.time_step > 0, "plant.time_step", plant.time_step,
-                "must be > 0 s (a discrete plant)")
+        require(0 < plant.time_step < math.inf, "plant.time_step", plant.time_step,
+                "must be a finite number > 0 s (a discrete plant)")
         n = arm_joint_count()
         require(len(self.q_initial) == n, "q_initial", list(self.q_initial),
                 f"needs {n} joint angles")
@@ -280,6 +281,16 @@ def prepare_station(config: StationConfig, approach_speed: float = 0.005) -> Pre
                            rest_height=config.part_rest_height())
 
 
+def load_station_cell(plant: MultibodyPlant, config: StationConfig,
+                      prepared: Optional[PreparedStation] = None):
+    """Adds the cell's models to `plant` with the station's part in the plate's place (its
+    model from `prepared`, or generated into the cache here if not given)."""
+    part_file = (prepared.part_file if prepared is not None else
+                 part_model_file(config.part, config.plate_support.half_size))
+    plate_file = None if part_file is None else part_file.resolve().as_uri()
+    return load_cell(plant, CELL_DIRECTIVES, plate_file, config.part_rest_height())
+
+
 def _joint_inertia_and_friction(arm_plant: MultibodyPlant, q):
     context = arm_plant.CreateDefaultContext()
     arm_plant.SetPositions(context, q)
@@ -339,8 +350,7 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     prepared = prepare_station(config) if prepared is None else prepared
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
-    plate_file = None if prepared.part_file is None else prepared.part_file.resolve().as_uri()
-    load_cell(plant, CELL_DIRECTIVES, plate_file, prepared.rest_height)
+    load_station_cell(plant, config, prepared)
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     arm_plant = MakeArmPlant()
     joints = arm_joints(arm_plant)

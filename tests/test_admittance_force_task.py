@@ -143,7 +143,7 @@ def test_error_scale_scales_the_pd_not_the_damper():
 
 @pytest.mark.parametrize("change, match", [
     ({"mass": [1, 0, 1]}, "mass"), ({"p": [1, 1]}, "p"), ({"damping": [1, -1, 1]}, "damping"),
-    ({"d": [0, -1, 0]}, "d needs"), ({"stiffness_fraction": -0.1}, "stiffness_fraction"),
+    ({"d": [0, -1, 0]}, r"d: \[0, -1, 0\] needs"), ({"stiffness_fraction": -0.1}, "stiffness_fraction"),
     ({"error_scale": 0}, "error_scale")])
 def test_bad_configs_are_refused(change, match):
     with pytest.raises(ValueError, match=match):

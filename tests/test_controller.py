@@ -12,12 +12,13 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_polish import station as station_module
 from drake_polish.controller import (FORCE_LAW_INPUTS, FORCE_LAW_OUTPUTS, LOGGED_OUTPUTS,
-                                     MakePolishingController, MakeSlidingModeForceLaw,
-                                     PolishingControllerConfig)
+                                     MakePolishingController, MakeSlidingModeForceLaw)
 from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.diagram import MakePolishingDiagram
-from drake_polish.scenario import ControllerConfig, PolishingScenario
-from drake_polish.station import MakeArmPlant, MakePolishingStation, arm_joint_count, arm_joints
+from drake_polish.controller import ControllerConfig
+from drake_polish.scenario import PolishingScenario, prepare_polishing_scenario
+from drake_polish.cell import MakeArmPlant, arm_joint_count, arm_joints
+from drake_polish.station import MakePolishingStation
 from drake_polish.systems.supervisor import STATUS_SIZE
 
 PRESS = np.array([0.1, -0.1, -16.0, 0.001, -0.001, 0.0])
@@ -157,7 +158,7 @@ def test_config_from_a_scenario_carries_its_sensor_period():
     """The filter runs at the station's plant step (the sensor's sample period)."""
     scenario = PolishingScenario()
     scenario.station.plant.time_step = 0.001
-    config = PolishingControllerConfig.from_scenario(scenario)
+    config = prepare_polishing_scenario(scenario).controller_config()
     assert config.sensor_period == 0.001
     controller = MakePolishingController(config)
     attribute = controller.GetSubsystemByName("force_filter") \
@@ -170,11 +171,11 @@ def test_each_baseline_presses_with_the_reference_force_in_closed_loop(law):
     """The comparison's first 7 s with a baseline force law: it engages where the sliding
     mode does (the same approach), then holds Fz within 1.5 N of Fz,ref = -15 N from 1 s
     after engagement, the tool perpendicular within 0.5 deg, contact never lost."""
-    from drake_polish.cli import packaged_scenarios_dir
+    from drake_polish.model_paths import scenarios_dir
     from drake_polish.experiments.run import simulate_polishing
     from drake_polish.scenario import load_polishing_scenario
     from drake_polish.systems.ground_truth import GroundTruthView
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / f"comparison_{law}.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / f"comparison_{law}.yaml")
     result = simulate_polishing(scenario, duration=7.0, progress_stream=None)
     assert result.status == "completed"
     engaged = result.log["engaged"][0] > 0

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_polish.experiments.scenarios import load_dc_motor_scenario
 from drake_polish.experiments.dc_motor_study import (
     DcMotorScenario,
     MotorGainLawConfig,
-    load_dc_motor_scenario,
     paper_gain_laws,
     run_dc_motor_scenario,
     simulate_dc_motor,
@@ -90,7 +90,7 @@ def test_dc_motor_uses_config_inertia_while_port_unconnected():
 
 def test_dc_motor_config_rejects_nonpositive_inductance():
     """DcMotorConfig names the bad parameter when L_m <= 0."""
-    with pytest.raises(ValueError, match="l_m must be > 0"):
+    with pytest.raises(ValueError, match="l_m: 0.0 must be > 0"):
         DcMotor(DcMotorConfig(l_m=0.0))
 
 
@@ -144,7 +144,7 @@ def test_schedule_source_evaluates_each_segment_kind():
 
 def test_schedule_rejects_gaps():
     """A schedule whose segments leave a gap raises a ValueError naming the segment."""
-    with pytest.raises(ValueError, match="segment 1 starts at 1.5"):
+    with pytest.raises(ValueError, match=r"\[1\].t0: 1.5 must be where segment 0 ends"):
         ScheduleSource([ScheduleSegment(t0=0.0, t1=1.0), ScheduleSegment(t0=1.5, t1=2.0)])
 
 
@@ -166,7 +166,7 @@ def test_scenario_rejects_a_method_with_three_weights():
     """A method with more than one weight is rejected with its name in the message."""
     scenario = load_dc_motor_scenario(INERTIA_FILE)
     scenario.methods = {"bad": MotorGainLawConfig(law="M5", mu=500.0, weights=[1.0, 1.0, 1.0])}
-    with pytest.raises(ValueError, match="method bad: .*one value"):
+    with pytest.raises(ValueError, match="methods.bad.weights: .*needs one value"):
         scenario.validate()
 
 

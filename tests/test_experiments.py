@@ -4,14 +4,14 @@ Section 8.3 runs. These take a few minutes: they are the project's results, meas
 import numpy as np
 import pytest
 
-from drake_polish.cli import packaged_scenarios_dir
+from drake_polish.model_paths import scenarios_dir
 from drake_polish.experiments.run import run_polishing_scenario
 from drake_polish.scenario import load_polishing_scenario
 from drake_polish.systems.ground_truth import GroundTruthView
 
 
 def run(name, tmp_path_factory, duration=None):
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / f"{name}.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / f"{name}.yaml")
     out = tmp_path_factory.mktemp(name) / name
     return run_polishing_scenario(scenario, out, duration=duration, recording=False,
                                   progress_stream=None)
@@ -109,7 +109,7 @@ def test_asg_rides_through_the_faults(tmp_path_factory):
 def test_supervisor_stops_the_robot_when_the_plate_jumps(tmp_path_factory):
     """faults_stop: the plate jumps 12 mm into the tool at 10 s; the supervisor aborts on the
     force, ramps the command down and retracts the tool off the plate."""
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / "faults_stop.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / "faults_stop.yaml")
     out = tmp_path_factory.mktemp("faults_stop") / "faults_stop"
     metrics = run_polishing_scenario(scenario, out, recording=False, progress_stream=None)
     assert metrics["status"] == "aborted"
@@ -172,7 +172,7 @@ def test_a_lift_at_14_s_throws_fsg_out_of_the_sliding_mode_and_m5_holds_the_forc
     reaches 6.3-12.7 N in seeds 1-3 (φz crossing in 38-44 % of the samples), while M5
     raises u_z⁺ and stays within 2.9 N (README, robustness maps, question 1). Seed 1."""
     import dataclasses
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / "hand_held.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / "hand_held.yaml")
     worst = {}
     for law in ("FSG", "M5"):
         gain = dataclasses.replace(scenario.controller.switching_gain, law=law)
@@ -208,7 +208,7 @@ def test_a_plate_tilted_15_deg_at_the_start_is_engaged_without_losing_contact(
     exceeded (the run completes), and once engaged the tool stays within 1 deg of the
     plate's normal."""
     import dataclasses
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / "tilted_start.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / "tilted_start.yaml")
     keyframe = dataclasses.replace(scenario.station.plate_support.keyframes[0],
                                    rpy_deg=[rpy[0], rpy[1], 0.0])
     support = dataclasses.replace(scenario.station.plate_support, keyframes=[keyframe])
@@ -246,7 +246,7 @@ def test_without_reengagement_the_same_drop_stops_the_robot(tmp_path_factory):
     """level1.reengage = False (engaged for good at the first press): the drop leaves the
     sliding mode pushing into nothing, and the supervisor stops the robot 0.5 s later."""
     import dataclasses
-    scenario = load_polishing_scenario(packaged_scenarios_dir() / "contact_regained.yaml")
+    scenario = load_polishing_scenario(scenarios_dir() / "contact_regained.yaml")
     level1 = dataclasses.replace(scenario.controller.level1, reengage=False)
     scenario = dataclasses.replace(scenario, controller=dataclasses.replace(
         scenario.controller, level1=level1))

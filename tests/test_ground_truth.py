@@ -8,14 +8,14 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_polish.part import PartConfig
-from drake_polish.station import StationConfig, load_cell
+from drake_polish.station import StationConfig, load_station_cell
 from drake_polish.systems.ground_truth import GroundTruth, GroundTruthView
 
 
 def _truth(station, p_P, R_PT, force_T=(0.0, 0.0, -10.0)):
     """The truth with the part at the origin and the TCP at p_P, turned R_PT, in it."""
     plant = MultibodyPlant(0.002)
-    load_cell(plant, station=station)
+    load_station_cell(plant, station)
     plant.Finalize()
     tcp = plant.GetFrameByName("tcp")
     system = GroundTruth(plant, tcp, plant.GetBodyByName("plate"), station.surface())

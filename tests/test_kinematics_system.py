@@ -5,7 +5,7 @@ import pytest
 
 from drake_polish.core.angles import paper_angles_from_rotation, wrap_angle
 from drake_polish.core.dh import SAWYER_Q0, dh_forward_kinematics, paper_robot_jacobian
-from drake_polish.station import BASE_FRAME, TCP_FRAME, MakeArmPlant
+from drake_polish.cell import BASE_FRAME, TCP_FRAME, MakeArmPlant
 from drake_polish.systems.kinematics import ToolKinematics
 
 FLANGE = "right_hand"  # DH frame 7

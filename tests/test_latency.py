@@ -23,9 +23,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_polish.controller import AddPolishingController, PolishingControllerConfig
+from drake_polish.controller import AddPolishingController
 from drake_polish.diagram import MakePolishingDiagram
-from drake_polish.scenario import PolishingScenario
+from drake_polish.scenario import PolishingScenario, prepare_polishing_scenario
 from drake_polish.systems.supervisor import SupervisorStatus
 
 H = 0.002   # plant step
@@ -56,7 +56,7 @@ def make_controller_chain(scn, wrench_before, wrench_after, step_time, extra_hol
         PiecewisePolynomial.ZeroOrderHold([0.0, step_time, step_time + 10.0], samples)))
     x0 = np.concatenate([scn.station.q_initial, np.zeros(7)])
     arm_state = builder.AddNamedSystem("station_arm_state", ConstantVectorSource(x0))
-    controller = AddPolishingController(builder, PolishingControllerConfig.from_scenario(scn),
+    controller = AddPolishingController(builder, prepare_polishing_scenario(scn).controller_config(),
                                         wrench.get_output_port(), arm_state.get_output_port())
     command = controller.GetOutputPort("qdot_command")
     if extra_hold:

@@ -5,11 +5,13 @@ import dataclasses
 
 import pytest
 
-from drake_polish.cli import _resolve_sweep, main
+from drake_polish.cli import main
+from drake_polish.experiments.scenarios import resolve_sweep
 from drake_polish.errors import ScenarioError
 from drake_polish.experiments.maps import (MapSpec, disturbance_table, map_spec, read_rows,
                                            unmodeled_table)
-from drake_polish.experiments.sweep import SweepOptions, load_sweep, run_sweep
+from drake_polish.experiments.sweep import SweepOptions, run_sweep
+from drake_polish.experiments.sweep_spec import load_sweep
 
 
 def row(law, amplitude, seed, losses=0, status="completed", rms=0.5, peak=2.0, **extra):
@@ -98,7 +100,7 @@ def test_each_map_sweep_writes_its_map_and_table(name, tmp_path):
     """Each shipped map sweep, reduced to 4 runs of 1.5 s, writes map.md (its table, one
     row per law or configuration) and plots/map.png; `drake-polish map DIR` rewrites them
     from runs.csv alone."""
-    sweep = _reduced(load_sweep(_resolve_sweep(name)))
+    sweep = _reduced(load_sweep(resolve_sweep(name)))
     assert sweep.map is not None
     out = tmp_path / name
     summary = run_sweep(sweep, out, SweepOptions(workers=2, duration=1.5,

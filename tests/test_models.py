@@ -9,7 +9,7 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from drake_polish.core.dh import SAWYER_Q0, dh_forward_kinematics
 from drake_polish.model_paths import CELL_DIRECTIVES, SAWYER_SDF, ConfigureParser, models_dir
-from drake_polish.station import MakeArmPlant, load_cell
+from drake_polish.cell import MakeArmPlant, load_cell
 
 RNG = np.random.default_rng(7)
 

@@ -17,7 +17,7 @@ from drake_polish.model_paths import ConfigureParser
 from drake_polish.part import (AnalyticSurface, MeshSurface, PartConfig, grid_surface,
                                part_model_file, part_surface, read_obj, read_vtk, rest_height,
                                shell_tetrahedra, tetrahedra_volumes, top_surface, write_vtk)
-from drake_polish.station import TOOL_FACE_SIDE, contact_stiffness
+from drake_polish.cell import TOOL_FACE_SIDE, contact_stiffness
 
 HALF = 0.2
 SHAPES = [PartConfig(shape="cylinder", radius=0.5), PartConfig(shape="cylinder", radius=0.3,
@@ -96,12 +96,12 @@ def test_a_mesh_surface_interpolates_the_height_and_the_normal():
 
 
 @pytest.mark.parametrize("changes, words", [
-    (dict(shape="cone"), "must be one of"),
+    (dict(shape="cone"), "is not a part shape"),
     (dict(shape="cylinder", radius=0.2), "too small"),
     (dict(shape="sphere", radius=0.3), "too small"),
-    (dict(shape="cylinder", axis="z"), "axis must be x or y"),
+    (dict(shape="cylinder", axis="z"), "axis: 'z' must be x or y"),
     (dict(shape="cylinder", resolution=0.08), "resolution"),
-    (dict(shape="mesh"), "needs station.part.file"),
+    (dict(shape="mesh"), "file: shape mesh needs a file"),
     (dict(shape="mesh", file="part.stl"), "a .vtk or an .obj"),
     (dict(shape="mesh", file="/nonexistent/part.obj"), "no such file"),
 ])
@@ -256,7 +256,7 @@ def test_a_shell_folding_within_its_depth_is_refused(tmp_path, monkeypatch):
     normals = np.array([s.normal(x, y) for x, y, _ in vertices])
     assert shell_tetrahedra(vertices, triangles, normals, 0.3)[2] > 0
     assert shell_tetrahedra(vertices, triangles, normals, 0.02)[2] == 0
-    with pytest.raises(ValueError, match="station.part.depth: .* tetrahedra are inverted"):
+    with pytest.raises(ValueError, match="depth: .* tetrahedra are inverted"):
         part_model_file(PartConfig(shape="cylinder", radius=0.25, depth=0.3), HALF)
     assert list((tmp_path / "parts").iterdir()) == []  # the scratch folder removed
 
@@ -278,7 +278,7 @@ def test_the_top_of_a_steep_troughs_mesh_leaves_its_side_walls_out():
 def test_a_sweep_names_a_part_file_relative_to_itself(tmp_path, monkeypatch):
     """A sweep beside its mesh, loaded from another folder: the axis' relative file is the
     sweep file's neighbour."""
-    from drake_polish.experiments.sweep import check_runs, load_sweep
+    from drake_polish.experiments.sweep_spec import check_runs, load_sweep
     analytic = AnalyticSurface(PartConfig(shape="cylinder", radius=0.8), HALF)
     vertices, triangles = grid_surface(analytic, 0.02)
     folder = tmp_path / "study"

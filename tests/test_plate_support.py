@@ -5,7 +5,7 @@ import pytest
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_polish.station import load_cell, plate_rest_pose
+from drake_polish.cell import load_cell, plate_rest_pose
 from drake_polish.systems.plate_support import (PlateSupport, PlateSupportConfig,
                                                 SupportKeyframe, hanging_sheet,
                                                 interpolate_keyframes, keyframe_table)
@@ -144,17 +144,21 @@ def test_invalid_support_is_refused():
 def test_hand_drift_is_seeded_band_limited_and_of_the_stated_size():
     """The held corner's drift: RMS amplitude/√2 over a long window, every component below
     the band, the same for a seed and different for another."""
-    from drake_polish.systems.plate_support import HandMotion, HandMotionConfig
+    from drake_polish.systems.plate_support import HandMotion, HandMotionConfig, hand_draw_count
     config = HandMotionConfig(drift_amplitude=0.02, drift_bandwidth_hz=0.5)
+
+    def draws(seed):
+        return np.random.default_rng(seed).uniform(size=hand_draw_count(config))
     t = np.arange(0.0, 2000.0, 0.05)
-    d = np.array([HandMotion(config, seed=1)(x) for x in t])
+    d = np.array([HandMotion(config, draws(1))(x) for x in t])
     assert np.sqrt(np.mean(d ** 2)) == pytest.approx(0.02 / np.sqrt(2), rel=0.1)
-    assert HandMotion(config, seed=1)(3.7) == HandMotion(config, seed=1)(3.7)
-    assert HandMotion(config, seed=2)(3.7) != HandMotion(config, seed=1)(3.7)
+    assert HandMotion(config, draws(1))(3.7) == HandMotion(config, draws(1))(3.7)
+    assert HandMotion(config, draws(2))(3.7) != HandMotion(config, draws(1))(3.7)
     spectrum = np.abs(np.fft.rfft(d)) ** 2
     f = np.fft.rfftfreq(d.size, 0.05)
     assert spectrum[f > 0.5].sum() < 0.01 * spectrum.sum()
-    assert not HandMotion(HandMotionConfig(), seed=1).active
+    assert hand_draw_count(HandMotionConfig()) == 0
+    assert not HandMotion(HandMotionConfig()).active
 
 
 def test_hand_moves_only_a_lifted_corner(plant):
@@ -199,10 +203,10 @@ def test_bad_hand_and_push_settings_are_refused(change, match):
 def curved():
     """A plant with a cylindrical part (R 0.5 m, axis x), its rest pose and its surface."""
     from drake_polish.part import PartConfig
-    from drake_polish.station import StationConfig
+    from drake_polish.station import StationConfig, load_station_cell
     station = StationConfig(part=PartConfig(shape="cylinder", radius=0.5))
     plant = MultibodyPlant(0.002)
-    load_cell(plant, station=station)
+    load_station_cell(plant, station)
     plant.Finalize()
     return plant, plate_rest_pose(plant, station.part_rest_height()), station.surface()
 

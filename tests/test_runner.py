@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_polish.cli import packaged_scenarios_dir
+from drake_polish.model_paths import scenarios_dir
 from drake_polish.experiments.recording import animation_tracks, recording_commands
 from drake_polish.experiments.run import run_polishing_scenario
 from drake_polish.scenario import load_polishing_scenario
@@ -18,7 +18,7 @@ WALL_CLOCK_KEYS = {"controller_tick_us_median", "real_time_factor"}
 
 
 def shipped(name):
-    return load_polishing_scenario(packaged_scenarios_dir() / f"{name}.yaml")
+    return load_polishing_scenario(scenarios_dir() / f"{name}.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -104,12 +104,33 @@ def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
                                atol=0.02)
 
 
-def test_meshcat_serves_the_run_live_and_prints_its_url(tmp_path, capsys):
+def test_meshcat_serves_the_run_live_and_holds_it_until_ctrl_c(tmp_path, capsys):
+    """--meshcat: the URL printed, the viewer still serving after the run (the results
+    already written), Ctrl-C closes it as a normal exit."""
+    import os
+    import re
+    import signal
+    import threading
+    import urllib.request
     from drake_polish.cli import main
+    served = []
+
+    def look_then_interrupt():
+        for _ in range(300):
+            if (tmp_path / "live" / "metrics.json").is_file():
+                break
+            threading.Event().wait(0.1)
+        url = re.search(r"(http://localhost:\d+)", capsys.readouterr().err)
+        with urllib.request.urlopen(url.group(1), timeout=5) as page:
+            served.append(page.status)
+        os.kill(os.getpid(), signal.SIGINT)
+    watcher = threading.Thread(target=look_then_interrupt)
+    watcher.start()
     assert main(["run", "comparison_asg", "--duration", "0.4", "--meshcat",
                  "--realtime-rate", "0", "--out", str(tmp_path / "live")]) == 0
-    err = capsys.readouterr().err
-    assert "Meshcat: http://localhost:" in err and "live" in err
+    watcher.join()
+    assert served == [200]
+    assert "Meshcat: closed" in capsys.readouterr().err
     assert (tmp_path / "live" / "recording.html").stat().st_size > 10_000
     assert main(["run", "comparison_asg", "--meshcat", "--realtime-rate", "-1",
                  "--out", str(tmp_path / "bad")]) == 2

@@ -5,29 +5,30 @@ import sys
 
 import pytest
 
-from drake_polish.cli import main, packaged_scenarios_dir
+from drake_polish.cli import main
+from drake_polish.model_paths import scenarios_dir
 from drake_polish.errors import ScenarioError
-from drake_polish.scenario import (load_polishing_scenario, scenario_kind,
-                                   validate_polishing_scenario)
+from drake_polish.config_io import scenario_kind
+from drake_polish.scenario import check_polishing_scenario, load_polishing_scenario
 
-SHIPPED = sorted(packaged_scenarios_dir().glob("*.yaml"))
+SHIPPED = sorted(scenarios_dir().glob("*.yaml"))
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_scenario_loads_and_validates(path):
     """Each file in diagrams/ loads with its schema and passes validation."""
     if scenario_kind(path) == "dc_motor":
-        from drake_polish.experiments.dc_motor_study import load_dc_motor_scenario
+        from drake_polish.experiments.scenarios import load_dc_motor_scenario
         load_dc_motor_scenario(path)
     else:
         scenario = load_polishing_scenario(path)
-        assert validate_polishing_scenario(scenario, str(path)) == []
+        assert check_polishing_scenario(scenario, str(path)) == []
 
 
 def test_comparison_files_differ_only_in_the_law():
     """comparison_fsg and comparison_asg are the same experiment but for the gain law."""
-    fsg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_fsg.yaml")
-    asg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_asg.yaml")
+    fsg = load_polishing_scenario(scenarios_dir() / "comparison_fsg.yaml")
+    asg = load_polishing_scenario(scenarios_dir() / "comparison_asg.yaml")
     assert fsg.controller.switching_gain.law == "FSG"
     assert asg.controller.switching_gain.law == "M5"
     assert asg.controller.switching_gain.u_plus == fsg.controller.switching_gain.u_plus == 0.84
@@ -41,8 +42,8 @@ def test_comparison_files_differ_only_in_the_law():
 def test_baseline_comparison_files_differ_only_in_the_force_law(law):
     """comparison_<baseline> is comparison_fsg but for controller.force_law (its gains by the
     design rule: nothing tuned per scenario)."""
-    fsg = load_polishing_scenario(packaged_scenarios_dir() / "comparison_fsg.yaml")
-    baseline = load_polishing_scenario(packaged_scenarios_dir() / f"comparison_{law}.yaml")
+    fsg = load_polishing_scenario(scenarios_dir() / "comparison_fsg.yaml")
+    baseline = load_polishing_scenario(scenarios_dir() / f"comparison_{law}.yaml")
     assert fsg.controller.force_law == "sliding_mode" and baseline.controller.force_law == law
     assert getattr(baseline.controller, law) == getattr(type(baseline.controller)(), law)
     baseline.controller.force_law = "sliding_mode"
@@ -61,7 +62,7 @@ def test_unknown_force_law_is_refused_naming_the_key(tmp_path):
 def test_bad_baseline_gains_are_refused_naming_the_key(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("controller:\n  force_law: pi\n  pi: {kp: [0.001, 0.1]}\n")
-    with pytest.raises(ScenarioError, match="controller.pi.*kp needs three positive"):
+    with pytest.raises(ScenarioError, match=r"controller.pi.kp: \[0.001, 0.1\] needs three positive"):
         load_polishing_scenario(path)
 
 
@@ -74,21 +75,21 @@ BAD = {
     "not_yaml": ("kind: polishing\n  duration: [1\n", "not valid YAML"),
     "not_a_mapping": ("- 1\n- 2\n", "must be a YAML mapping"),
     "zero_gain": ("controller:\n  switching_gain: {law: FSG, u_plus: 0.0}\n",
-                  "controller.switching_gain: switching gain law FSG needs u_plus > 0, got 0.0"),
+                  "controller.switching_gain.u_plus: 0.0 must be > 0 for switching gain law FSG"),
     "negative_mu": ("controller:\n  switching_gain: {law: M5, mu: -1.0}\n",
-                    "needs mu > 0, got -1.0"),
-    "negative_kc": ("controller:\n  level1: {kc: [0.15, -0.1, 0.15]}\n", "controller.level1: kc"),
+                    "controller.switching_gain.mu: -1.0 must be > 0"),
+    "negative_kc": ("controller:\n  level1: {kc: [0.15, -0.1, 0.15]}\n", "controller.level1.kc: [0.15, -0.1, 0.15] needs three positive"),
     "period_not_multiple": ("controller: {period: 0.021}\n",
                             "controller.period: 0.021 is not a whole multiple of the plant step"),
     "design_rule_f_sm": ("controller: {period: 0.01}\n",
                          "Section 6 rule f_sm_below_f_rc is broken"),
     "design_rule_kc": ("controller:\n  level1: {kc: [0.05, 0.05, 0.05]}\n",
                        "Section 6 rule level1_bandwidth is broken"),
-    "unknown_law": ("controller:\n  switching_gain: {law: M9}\n", "unknown switching gain law 'M9'"),
+    "unknown_law": ("controller:\n  switching_gain: {law: M9}\n", "controller.switching_gain.law: 'M9' is not a switching gain law"),
     "filter_above_nyquist": ("controller: {sensor_filter: {cutoff_hz: 300}}\n",
                              "controller.sensor_filter.cutoff_hz: 300.0 must lie in (0, 200) Hz"),
     "two_weights": ("controller:\n  switching_gain: {weights: [0.01, 1.0]}\n",
-                    "weights has 2 entries for 3 constraints"),
+                    "controller.switching_gain.weights: [0.01, 1.0] has 2 entries for 3 constraints"),
     "negative_seed": ("seed: -1\n", "seed: -1 must be a whole number"),
     "bad_approximation": ("station: {plant: {discrete_contact_approximation: bogus}}\n",
                           "discrete_contact_approximation: 'bogus' is not one of"),
@@ -96,16 +97,16 @@ BAD = {
     "rcond": ("controller: {rcond: 1.5}\n", "controller.rcond: 1.5 must lie in [0, 1)"),
     "held_corner": ("station: {plate_support: {held_corner: [0, 0]}}\n", "held_corner"),
     "keyframe_offset": ("station: {plate_support: {keyframes: [{time: 0, offset: [0, 0]}]}}\n",
-                        "a keyframe needs offset [x, y, z]"),
-    "zero_fz_ref": ("controller: {level1: {fz_ref: 0}}\n", "fz_ref must be a non-zero press"),
+                        "station.plate_support.keyframes[0].offset: [0.0, 0.0] needs [x, y, z]"),
+    "zero_fz_ref": ("controller: {level1: {fz_ref: 0}}\n", "controller.level1.fz_ref: 0.0 must be a non-zero press"),
     "infinite_duration": ("duration: .inf\n", "duration: inf must be a finite number"),
     "negative_servo": ("station: {servo: {pd_frequency_hz: -1}}\n",
-                       "pd_frequency_hz must be > 0"),
+                       "station.servo.pd_frequency_hz: -1.0 must be > 0"),
     "servo_bandwidth": ("station: {servo: {bandwidth_hz: [30, 0]}}\n",
-                        "bandwidth_hz must be positive"),
+                        "station.servo.bandwidth_hz: [30.0, 0.0] must be positive"),
     "short_q_initial": ("station: {q_initial: [0, 0, 0, 0, 0, 0]}\n",
                         "station.q_initial: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] needs 7 joint angles"),
-    "motor_negative_duration": ("kind: dc_motor\nduration: -1\n", "duration must be > 0 s"),
+    "motor_negative_duration": ("kind: dc_motor\nduration: -1\n", "duration: -1.0 must be > 0 s"),
     "motor_unknown_key": ("kind: dc_motor\nfoo: 1\n", "foo: unknown key"),
     "derived_period": ("controller:\n  level1: {period: 0.01}\n",
                        "controller.level1.period: not settable: it follows from "
@@ -116,7 +117,7 @@ BAD = {
     "list_for_a_number": ("station: {plant: {time_step: [1]}}\n",
                           "station.plant.time_step: [1] should be a number"),
     "unknown_kind": ("kind: welding\n", "kind: 'welding' is not a scenario kind"),
-    "part_shape": ("station: {part: {shape: cone}}\n", "station.part.shape: must be one of"),
+    "part_shape": ("station: {part: {shape: cone}}\n", "station.part.shape: 'cone' is not a part shape"),
     "part_radius": ("station: {part: {shape: sphere, radius: 0.2}, start: {clearance: 0.01}}\n",
                     "station.part.radius: 0.2 m is too small"),
     "part_file": ("station: {part: {shape: mesh, file: nowhere.obj}}\n",
@@ -158,7 +159,7 @@ def test_design_rule_violation_allowed_runs_with_a_warning(tmp_path):
     path.write_text("controller:\n  allow_design_rule_violations: true\n"
                     "  level1: {kc: [0.05, 0.05, 0.05]}\n")
     scenario = load_polishing_scenario(path)
-    warnings = validate_polishing_scenario(scenario, str(path))
+    warnings = check_polishing_scenario(scenario, str(path))
     assert any("level1_bandwidth is broken (allowed)" in w for w in warnings)
 
 
@@ -187,3 +188,38 @@ def test_cli_usage_error_exits_2():
     result = subprocess.run([sys.executable, "-m", "drake_polish.cli", "frobnicate"],
                             capture_output=True, text=True)
     assert result.returncode == 2
+
+
+def test_loading_a_curved_scenario_writes_nothing_and_preparing_makes_the_part(
+        tmp_path, monkeypatch):
+    """Loading only reads: with an empty cache, a curved part's scenario loads and checks
+    without writing a file; prepare_polishing_scenario generates the part (and solves its
+    start) once."""
+    from drake_polish.part import cached_model_file
+    from drake_polish.scenario import prepare_polishing_scenario
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("DRAKE_POLISH_CACHE", str(cache))
+    monkeypatch.chdir(tmp_path)
+    before = sorted(tmp_path.rglob("*"))
+    scenario = load_polishing_scenario(scenarios_dir() / "curved_cylinder.yaml")
+    assert check_polishing_scenario(scenario) == []
+    assert sorted(tmp_path.rglob("*")) == before
+    station = scenario.station
+    assert cached_model_file(station.part, station.plate_support.half_size) is None
+    prepared = prepare_polishing_scenario(scenario)
+    assert prepared.station.part_file == cached_model_file(
+        station.part, station.plate_support.half_size)
+    assert prepared.station.part_file.is_file() and cache in prepared.station.part_file.parents
+    assert prepared.q_initial != list(station.q_initial)  # the computed start (clearance)
+
+
+def test_bad_geometry_is_refused_at_prepare_naming_the_key(tmp_path):
+    """A start inside a curved part passes loading (a file's types and ranges) and is
+    refused by the prepare step that run and sweep call before anything runs."""
+    from drake_polish.scenario import prepare_polishing_scenario
+    path = tmp_path / "inside.yaml"
+    path.write_text("station: {part: {shape: cylinder}}\n")
+    scenario = load_polishing_scenario(path)
+    with pytest.raises(ScenarioError, match="station.q_initial: puts the tool 31.") as e:
+        prepare_polishing_scenario(scenario, str(path))
+    assert e.value.file == str(path) and e.value.key == "station.q_initial"

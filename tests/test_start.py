@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from drake_polish.cli import main
-from drake_polish.start import (StartError, check_start, initial_positions, solve_start,
-                                start_geometry)
-from drake_polish.station import StartConfig, StationConfig
+from drake_polish.errors import StartError
+from drake_polish.start import StartConfig, check_start, solve_start, start_geometry
+from drake_polish.station import StationConfig, initial_positions
 from drake_polish.systems.plate_support import PlateSupportConfig, SupportKeyframe
 
 Q0 = StationConfig().q_initial
@@ -37,9 +37,9 @@ def test_a_tilted_part_brings_one_corner_of_the_face_close():
 
 
 @pytest.mark.parametrize("offset, key, words", [
-    ((0.0, 0.0, 0.015), "station.plate_support.keyframes[0]", "5.2 mm into the part"),
-    ((0.0, 0.0, -0.06), "station.plate_support.keyframes[0]", "69.8 mm above the part"),
-    ((0.3, 0.0, 0.0), "station.plate_support.keyframes[0]", "beside the part"),
+    ((0.0, 0.0, 0.015), "plate_support.keyframes[0]", "5.2 mm into the part"),
+    ((0.0, 0.0, -0.06), "plate_support.keyframes[0]", "69.8 mm above the part"),
+    ((0.3, 0.0, 0.0), "plate_support.keyframes[0]", "beside the part"),
 ])
 def test_a_start_that_cannot_work_is_refused_naming_the_key(offset, key, words):
     with pytest.raises(StartError, match=words) as e:
@@ -52,7 +52,7 @@ def test_joint_angles_that_put_the_tool_into_the_part_name_q_initial():
     q[1] = -0.45  # the shoulder down: the face 37 mm into the plate
     with pytest.raises(StartError, match="into the part") as e:
         check_start(q, support(), StartConfig(), 0.005)
-    assert e.value.key == "station.q_initial" and e.value.value == q
+    assert e.value.key == "q_initial" and e.value.value == q
 
 
 def test_a_lifted_corner_at_the_start_is_not_checked():
@@ -75,7 +75,7 @@ def test_the_computed_start_is_perpendicular_at_the_clearance_and_near_q0():
 def test_a_start_out_of_reach_is_refused():
     with pytest.raises(StartError, match="found no joint angles") as e:
         solve_start(Q0, support(offset=(0.0, 0.0, -0.6)), 0.01)
-    assert e.value.key == "station.start.clearance"
+    assert e.value.key == "start.clearance"
 
 
 @pytest.mark.parametrize("changes", [dict(clearance=0.0), dict(clearance=0.06),
@@ -108,7 +108,7 @@ def test_a_curved_part_at_the_shipped_start_is_refused_as_intersecting():
     with pytest.raises(StartError, match="into the part") as e:
         check_start(Q0, station.plate_support, StartConfig(), 0.005,
                     surface=station.surface(), height=station.part_rest_height())
-    assert e.value.key == "station.q_initial"
+    assert e.value.key == "q_initial"
 
 
 @pytest.mark.parametrize("changes", [dict(shape="cylinder", radius=0.5),

@@ -6,8 +6,8 @@ from pydrake.common import RandomGenerator
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from drake_polish.station import (MakeArmPlant, MakePolishingStation, StationConfig, TCP_FRAME,
-                                  tool_stiffness_report)
+from drake_polish.cell import TCP_FRAME, MakeArmPlant
+from drake_polish.station import MakePolishingStation, StationConfig, tool_stiffness_report
 from drake_polish.systems.plate_support import SupportKeyframe
 
 
@@ -168,9 +168,9 @@ def test_joint_servo_bandwidth_holds_at_every_plant_step(joint, time_step):
 def test_servo_lag_is_calibrated_to_the_bandwidth():
     """The command lag found for a step reproduces the servo's bandwidth in the joint model
     it is found with, and a faster servo needs a faster lag."""
+    from drake_polish.core.servo import servo_step_response, time_constant
     from drake_polish.station import (JointServoConfig, _joint_inertia_and_friction,
-                                      _time_constant, servo_lag_frequencies,
-                                      servo_step_response)
+                                      servo_lag_frequencies)
     arm_plant = MakeArmPlant()
     q = StationConfig().q_initial
     slow, fast = JointServoConfig(bandwidth_hz=[20.0]), JointServoConfig(bandwidth_hz=[35.0])
@@ -179,7 +179,7 @@ def test_servo_lag_is_calibrated_to_the_bandwidth():
     assert np.all(lags_fast > lags_slow)
     M, b = _joint_inertia_and_friction(arm_plant, q)
     response = servo_step_response(M[0], b[0], 2 * np.pi * 70.0, 1.0, lags_slow[0], 0.004, 0.2)
-    assert 1 / (2 * np.pi * _time_constant(response, 0.004)) == pytest.approx(20.0, rel=1e-6)
+    assert 1 / (2 * np.pi * time_constant(response, 0.004)) == pytest.approx(20.0, rel=1e-6)
 
 
 def test_an_impossible_servo_bandwidth_is_refused():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from drake_polish.core.dh import SAWYER_Q0
-from drake_polish.station import MakeArmPlant, arm_limits
+from drake_polish.cell import MakeArmPlant, arm_limits
 from drake_polish.systems.supervisor import (AbortReason, Supervisor, SupervisorConfig,
                                              SupervisorStatus)
 

@@ -10,8 +10,9 @@ import pytest
 
 from drake_polish.cli import main
 from drake_polish.experiments import sweep as sweep_module
-from drake_polish.experiments.sweep import (SweepOptions, load_sweep, merge, run_hash,
-                                            run_one, run_sweep, set_path)
+from drake_polish.experiments.sweep import SweepOptions, run_sweep
+from drake_polish.experiments.sweep_spec import load_sweep, merge, run_hash, set_path
+from drake_polish.experiments.sweep_worker import run_one
 
 SWEEP_2X2 = """kind: sweep
 name: two_by_two
@@ -65,7 +66,7 @@ def test_merge_and_set_path():
 
 BAD_SWEEPS = {
     "bad_variant": ("axes:\n  law:\n    FSG: {controller: {switching_gain: {law: BOGUS}}}\n",
-                    "axis law = FSG: controller.switching_gain: unknown switching gain law"),
+                    "axis law = FSG: controller.switching_gain.law: 'BOGUS' is not a switching gain law"),
     "bad_path": ("axes:\n  x: {path: controller.level1.kcc, values: [1]}\n",
                  "axis x = 1: controller.level1.kcc: unknown key"),
     "bad_value_type": ("axes:\n  mu: {path: controller.switching_gain.mu, values: [fast]}\n",
@@ -163,15 +164,15 @@ def test_resume_runs_nothing_when_done_and_only_what_is_missing(finished_sweep):
 
 def test_a_run_that_raises_is_failed_with_its_last_line(monkeypatch):
     """run_one turns an exception into a failed run with the exception's last line."""
-    from drake_polish.experiments import run as run_module
+    from drake_polish.experiments import sweep_worker
 
     def broken(*args, **kwargs):
         raise RuntimeError("first line\nthe last line")
-    monkeypatch.setattr(run_module, "run_scenario", broken)
-    from drake_polish.scenario import read_scenario_data
-    from drake_polish.experiments.scenarios import packaged_scenarios_dir
+    monkeypatch.setattr(sweep_worker, "run_scenario", broken)
+    from drake_polish.config_io import read_scenario_data
+    from drake_polish.model_paths import scenarios_dir
     spec = {"name": "r", "hash": "h", "axes": {}, "source": "test",
-            "data": read_scenario_data(packaged_scenarios_dir() / "comparison_asg.yaml")}
+            "data": read_scenario_data(scenarios_dir() / "comparison_asg.yaml")}
     result = run_one(spec)
     assert result["metrics"]["status"] == "failed"
     assert result["metrics"]["reason"] == "RuntimeError: the last line"
@@ -233,8 +234,8 @@ def test_a_killed_worker_loses_no_run(tmp_path, separate_cluster):
 
 def test_shipped_sweep_loads_and_checks():
     """diagrams/sweeps/law_by_seed.yaml: 2 laws x 3 seeds, every run checked."""
-    from drake_polish.experiments.scenarios import packaged_scenarios_dir
-    sweep = load_sweep(packaged_scenarios_dir() / "sweeps" / "law_by_seed.yaml")
+    from drake_polish.model_paths import scenarios_dir
+    sweep = load_sweep(scenarios_dir() / "sweeps" / "law_by_seed.yaml")
     runs = sweep.runs()
     sweep_module.check_runs(sweep, runs)
     assert len(runs) == 6
@@ -251,16 +252,16 @@ def test_shipped_sweep_loads_and_checks():
 def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
     """Every sweep in diagrams/sweeps/ resolves to its grid and each run is a valid
     scenario (nothing is simulated)."""
-    from drake_polish.experiments.scenarios import packaged_scenarios_dir
-    sweep = load_sweep(packaged_scenarios_dir() / "sweeps" / f"{name}.yaml")
+    from drake_polish.model_paths import scenarios_dir
+    sweep = load_sweep(scenarios_dir() / "sweeps" / f"{name}.yaml")
     runs = sweep.runs()
     sweep_module.check_runs(sweep, runs)
     assert len(runs) == count
 
 
 def test_every_sweep_file_is_in_the_list_above():
-    from drake_polish.experiments.scenarios import packaged_scenarios_dir
-    names = {p.stem for p in (packaged_scenarios_dir() / "sweeps").glob("*.yaml")}
+    from drake_polish.model_paths import scenarios_dir
+    names = {p.stem for p in (scenarios_dir() / "sweeps").glob("*.yaml")}
     assert names == {"law_by_seed", "force_laws_dynamic", "force_laws_reorientation",
                      "force_laws_faults_ride_through", "hand_disturbance",
                      "hand_disturbance_baselines", "hand_disturbance_late_lift",

@@ -530,7 +530,7 @@ def _format_rows(rows: Iterable[Sequence[str]]) -> List[str]:
     return ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
 
 
-def design_table(design: Design) -> str:
+def design_table(design: Design, checks: bool = True) -> str:
     """A plain-text table of the design, step by step as in Table 1 of Section 6.2.
 
     Columns: step, parameter, rule, exact (the rule's value), chosen (rounded), achieved
@@ -564,7 +564,9 @@ def design_table(design: Design) -> str:
              f"poles (rad/s): 1/Kc = {d.pole1:.4g}, level 2 = {d.pole2:.4g}, "
              f"level 3 = {d.pole3:.4g}."]
     lines += _format_rows(rows)
-    if d.violations:
+    if not checks:
+        pass
+    elif d.violations:
         lines.append("Checks (Section 6): " + f"{len(d.violations)} rule(s) broken:")
         lines += [f"  {v}" for v in d.violations]
     else:

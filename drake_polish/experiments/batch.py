@@ -10,7 +10,8 @@ from typing import Dict, List, Tuple
 
 from drake_polish.config_io import read_scenario_data
 from drake_polish.experiments.executor import as_completed, dask_client
-from drake_polish.experiments.run import RunOptions, results_folder, run_scenario
+from drake_polish.experiments.output import results_folder
+from drake_polish.experiments.run import RunOptions, run_scenario
 from drake_polish.experiments.scenarios import LoadedScenario
 from drake_polish.experiments.sweep_worker import run_one, task_result
 

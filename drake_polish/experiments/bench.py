@@ -319,6 +319,17 @@ def write_into_readme(readme: Path, text: str):
     readme.write_text(f"{head}{README_BEGIN}\n{text}{README_END}{tail}")
 
 
+def is_bench_json(path: Path) -> bool:
+    """Whether a file is measurements this module wrote (what bench --force may replace)."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and bool(data) and all(
+        isinstance(runs, list) and runs and isinstance(runs[0], dict) and "label" in runs[0]
+        and "plant_step" in runs[0] for runs in data.values())
+
+
 def main_bench(scenarios: List[str], duration: Optional[float], profile_window: float,
                json_path: Optional[str], readme: Optional[str], parallel: bool = True) -> str:
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""

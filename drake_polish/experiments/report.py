@@ -53,6 +53,14 @@ def comparison_table(runs: Dict[str, dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def is_comparison_table(path: Path) -> bool:
+    """Whether a file is a comparison table this module wrote (what --force may replace)."""
+    try:
+        return Path(path).read_text().startswith("| metric | ")
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def write_comparison(runs: Dict[str, dict], path: Path) -> str:
     table = comparison_table(runs)
     Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -13,26 +13,27 @@ last two then raise again (KeyboardInterrupt, or the error). A scenario that can
 be built leaves no folder. Every scenario kind goes through `run_scenario`.
 """
 
-import contextlib
 import dataclasses
 import json
+import logging
 import math
-import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Dict, List, Optional
 
 import numpy as np
 from pydrake.common import RandomGenerator
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_polish.controller import law_label
 from drake_polish.diagram import MakePolishingDiagram, PolishingDiagram
-from drake_polish.errors import OutputExistsError, ScenarioError
+from drake_polish.errors import ScenarioError
 from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
 from drake_polish.experiments.metrics import compute_metrics
+from drake_polish.experiments.output import results_folder
+from drake_polish.experiments.progress import STDERR, ProgressLine, bar
 from drake_polish.experiments.plots import write_plots
 from drake_polish.experiments.scenarios import (LoadedScenario, prepare_scenario,
                                                 scenario_from_data)
@@ -42,9 +43,8 @@ from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 from drake_polish.systems.timing import TickTimer
 
 __all__ = ["RunOptions", "SimulationResult", "run_scenario", "run_scenario_data",
-           "run_polishing_scenario", "polishing_metrics", "build_polishing", "prepare_output",
-           "finish_output",
-           "simulate_polishing", "results_folder", "OutputExistsError"]
+           "run_polishing_scenario", "polishing_metrics", "build_polishing",
+           "simulate_polishing"]
 
 
 @dataclasses.dataclass
@@ -56,20 +56,23 @@ class RunOptions:
         recording: write recording.html (a Meshcat recording).
         graphviz: write diagram.dot.
         force: replace an existing results folder.
-        progress_stream: where the progress bar goes (None: nowhere).
+        progress_stream: where the progress bar goes (None: nowhere; STDERR: sys.stderr,
+            drawn only on a terminal).
         plots: write plots/ (a sweep leaves them out: its own plots compare the runs).
         meshcat: serve a live Meshcat while the run goes (its URL printed to the progress
             stream), paced at realtime_rate; the recording is written as well.
         realtime_rate: with meshcat, the pace (1 = real time, 0 = as fast as it goes).
+        hold_viewer: with meshcat, keep serving the finished run until Ctrl-C.
     """
     duration: Optional[float] = None
     recording: bool = True
     graphviz: bool = False
     force: bool = False
-    progress_stream: object = sys.stderr
+    progress_stream: object = STDERR
     plots: bool = True
     meshcat: bool = False
     realtime_rate: float = 1.0
+    hold_viewer: bool = False
 
 
 @dataclasses.dataclass
@@ -104,63 +107,13 @@ class SimulationResult:
     error: Optional[BaseException] = None
 
 
-# ---------------------------------------------------------------------------------------
-# The results folder.
-
-def prepare_output(out_dir: Path, force: bool) -> Path:
-    """A fresh temporary folder beside out_dir (out_dir itself must not exist unless force)."""
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not force:
-        raise OutputExistsError("the output folder exists; choose another with --out or "
-                                "pass --force to replace it", file=out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
-
-
-def finish_output(tmp_dir: Path, out_dir: Path):
-    """Moves the finished temporary folder to out_dir (replacing it if it exists)."""
-    out_dir = Path(out_dir)
-    if out_dir.exists():
-        shutil.rmtree(out_dir)
-    tmp_dir.rename(out_dir)
-
-
-@contextlib.contextmanager
-def results_folder(out_dir: Path, force: bool):
-    """A temporary folder beside out_dir, renamed to out_dir when the block ends.
-
-    If the block fails, what it wrote is kept under out_dir (no result is lost); if it
-    wrote nothing, the temporary folder is removed and out_dir is left as it was.
-    """
-    tmp_dir = prepare_output(out_dir, force)
-    try:
-        yield tmp_dir
-    except BaseException:
-        if any(tmp_dir.iterdir()):
-            finish_output(tmp_dir, out_dir)
-        else:
-            shutil.rmtree(tmp_dir)
-        raise
-    finish_output(tmp_dir, out_dir)
-
-
-class _Progress:
-    def __init__(self, duration, stream):
-        self.duration, self.stream = duration, stream
-        self.wall0 = time.perf_counter()
-
-    def update(self, t, final=False):
-        if self.stream is None:
-            return
-        wall = time.perf_counter() - self.wall0
+def _progress(duration: float, stream) -> ProgressLine:
+    def render(t, wall):
         rtf = t / wall if wall > 0 else float("nan")
-        width = 30
-        filled = int(width * min(1.0, t / self.duration)) if self.duration > 0 else width
-        self.stream.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] "
-                          f"{t:7.2f} / {self.duration:.2f} s  real-time factor {rtf:5.2f}")
-        if final:
-            self.stream.write("\n")
-        self.stream.flush()
+        fraction = t / duration if duration > 0 else 1.0
+        return (f"  {bar(fraction)} {t:7.2f} / {duration:.2f} s  real-time factor "
+                f"{rtf:5.2f}")
+    return ProgressLine(render, stream)
 
 
 def _json_safe(value):
@@ -233,7 +186,7 @@ def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
 
 
 def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = None,
-                       meshcat=None, progress_stream=sys.stderr,
+                       meshcat=None, progress_stream=STDERR,
                        chunk: float = 0.5, live: bool = False,
                        realtime_rate: float = 0.0,
                        prepared: Optional[PreparedScenario] = None) -> SimulationResult:
@@ -250,7 +203,7 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     context = simulator.get_mutable_context()
     built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
     simulator.set_target_realtime_rate(realtime_rate)
-    progress = _Progress(duration, progress_stream)
+    progress = _progress(duration, progress_stream)
     if meshcat is not None:
         meshcat.StartRecording(frames_per_second=scenario.recording_fps,
                                set_visualizations_while_recording=live)
@@ -259,7 +212,7 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     with timer.installed():
         outcome = _advance(simulator, built, scenario, duration, progress, chunk)
     wall = time.perf_counter() - wall0
-    progress.update(context.get_time(), final=True)
+    progress.finish(context.get_time())
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
@@ -337,10 +290,26 @@ def run_scenario(loaded: LoadedScenario, out_dir: Path,
         print(f"warning: {warning}", file=sys.stderr)
     # The part and the start before the results folder: bad geometry writes nothing.
     loaded = prepare_scenario(loaded)
+    viewer = []
     with results_folder(Path(out_dir), options.force) as tmp_dir:
         if loaded.kind == "dc_motor":
             return run_dc_motor_scenario(loaded.scenario, tmp_dir)
-        return _run_polishing(loaded, tmp_dir, options)
+        metrics = _run_polishing(loaded, tmp_dir, options, viewer)
+    if viewer and options.hold_viewer:
+        _hold_viewer(viewer[0])
+    return metrics
+
+
+def _hold_viewer(meshcat):
+    """Keeps the live viewer serving the finished run (its recording replays from the
+    Animations panel) until Ctrl-C, which ends it as a normal exit."""
+    print(f"Meshcat: {meshcat.web_url()} holds the run (replay it from the Animations "
+          f"panel); Ctrl-C to close", file=sys.stderr, flush=True)
+    try:
+        while True:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        print("Meshcat: closed", file=sys.stderr)
 
 
 def run_scenario_data(data: dict, source: str, out_dir: Path,
@@ -350,13 +319,26 @@ def run_scenario_data(data: dict, source: str, out_dir: Path,
     return run_scenario(scenario_from_data(data, source), out_dir, options)
 
 
-def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions) -> dict:
+def _meshcat():
+    """A Meshcat on localhost, without Drake's "listening" line (it is printed, with the
+    URL, only when the viewer is live)."""
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)
+    try:
+        return Meshcat()
+    finally:
+        drake_log.setLevel(level)
+
+
+def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
+                   viewer: list) -> dict:
     scenario = loaded.scenario
     meshcat = None
     if options.recording or options.meshcat:
-        from pydrake.geometry import Meshcat
-        meshcat = Meshcat()
+        meshcat = _meshcat()
         if options.meshcat:
+            viewer.append(meshcat)
             print(f"Meshcat: {meshcat.web_url()} (live, paced at "
                   f"{options.realtime_rate:g}x real time)", file=sys.stderr, flush=True)
     result = simulate_polishing(scenario, options.duration, meshcat, options.progress_stream,
@@ -418,7 +400,7 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
 def run_polishing_scenario(scenario: PolishingScenario, out_dir: Path,
                            duration: Optional[float] = None, recording: bool = True,
                            graphviz: bool = False, force: bool = False,
-                           progress_stream=sys.stderr, source: str = ""):
+                           progress_stream=STDERR, source: str = ""):
     """Checks and runs a polishing scenario and writes its results folder (see the module
     docstring). Returns the metrics dictionary written to metrics.json."""
     loaded = LoadedScenario("polishing", scenario, source,

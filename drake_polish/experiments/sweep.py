@@ -12,7 +12,6 @@ import dataclasses
 import json
 import math
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -20,8 +19,9 @@ from typing import Optional
 
 import yaml
 
-from drake_polish.errors import OutputExistsError
 from drake_polish.experiments.maps import write_map
+from drake_polish.experiments.output import check_target, make_public
+from drake_polish.experiments.progress import STDERR, ProgressLine, bar, resolve_stream
 from drake_polish.experiments.sweep_spec import Sweep, SweepRun, check_runs
 from drake_polish.experiments.sweep_tables import (FINISHED, summary_table, sweep_rows,
                                                    write_plots, write_table)
@@ -49,27 +49,16 @@ class SweepOptions:
     force: bool = False
     duration: Optional[float] = None
     recording: bool = False
-    progress_stream: object = sys.stderr
+    progress_stream: object = STDERR
     retries: int = 1
 
 
-class _Progress:
-    def __init__(self, total, stream):
-        self.total, self.stream, self.start = total, stream, time.perf_counter()
-
-    def update(self, done, failed, final=False):
-        if self.stream is None:
-            return
-        elapsed = time.perf_counter() - self.start
-        eta = elapsed / done * (self.total - done) if done else float("nan")
-        width = 30
-        filled = int(width * done / self.total) if self.total else width
-        self.stream.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{self.total} "
-                          f"runs, {failed} failed, elapsed {_clock(elapsed)}, "
-                          f"ETA {_clock(eta)}  ")
-        if final:
-            self.stream.write("\n")
-        self.stream.flush()
+def _progress(total: int, stream) -> ProgressLine:
+    def render(done, failed, elapsed):
+        eta = elapsed / done * (total - done) if done else float("nan")
+        return (f"  {bar(done / total if total else 1.0)} {done}/{total} runs, {failed} "
+                f"failed, elapsed {_clock(elapsed)}, ETA {_clock(eta)}")
+    return ProgressLine(render, stream)
 
 
 def _clock(seconds):
@@ -94,6 +83,7 @@ def _write_run(out_dir: Path, result: dict):
     runs = out_dir / "runs"
     target = runs / result["name"]
     tmp = Path(tempfile.mkdtemp(prefix=f".{result['name']}.", suffix=".tmp", dir=runs))
+    make_public(tmp)
     for relative, content in result["files"].items():
         file = tmp / relative
         file.parent.mkdir(parents=True, exist_ok=True)
@@ -113,15 +103,13 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
     out_dir = Path(out_dir)
     runs = sweep.runs(options.duration)
     check_runs(sweep, runs)
-    if out_dir.exists() and not (options.resume or options.force):
-        raise OutputExistsError("the sweep's folder exists; pass --resume to continue it, "
-                                "--force to replace it, or choose another --out",
-                                file=out_dir)
+    # An existing DIR: continued (--resume) or replaced (--force) only if it is a sweep's.
+    check_target(out_dir, "sweep", options.force, resume=options.resume)
     if out_dir.exists() and options.force and not options.resume:
         shutil.rmtree(out_dir)
     (out_dir / "runs").mkdir(parents=True, exist_ok=True)
     if options.progress_stream is not None:
-        print(f"{sweep.source} -> {out_dir}", file=options.progress_stream)
+        print(f"{sweep.source} -> {out_dir}", file=resolve_stream(options.progress_stream))
     (out_dir / "sweep.yaml").write_text(yaml.safe_dump(sweep.resolved(runs), sort_keys=False))
     results = {}
     for run in runs:
@@ -130,7 +118,7 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
             results[run.name] = finished
     pending = [run for run in runs if run.name not in results]
     skipped = len(results)
-    progress = _Progress(len(runs), options.progress_stream)
+    progress = _progress(len(runs), options.progress_stream)
     failed = 0
     start = time.perf_counter()
 
@@ -165,7 +153,7 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
                     future.cancel()
                 raise
             finally:
-                progress.update(len(results), failed, final=True)
+                progress.finish(len(results), failed)
                 rows = publish()
                 _write_summary(sweep, out_dir, rows)
     else:

@@ -80,7 +80,8 @@ class PartConfig:
                 raise ConfigError("shape mesh needs a file (a .vtk or .obj)", key="file")
             require(Path(self.file).suffix.lower() in (".vtk", ".obj"), "file", self.file,
                     "must be a .vtk or an .obj")
-            require(Path(self.file).is_file(), "file", self.file, "is not a file")
+            if not Path(self.file).is_file():
+                raise ConfigError(f"no such file {self.file!r}", key="file", value=self.file)
             return self
         require(self.axis in ("x", "y"), "axis", self.axis, "must be x or y")
         for name in ("radius", "radius_y"):

@@ -1,0 +1,163 @@
+"""Output folders: what is in one, and whether --force may replace it.
+
+Nothing a user has is lost: `--force` replaces only a folder this project wrote for the
+same kind of output, recognised by the project's own files (a run folder by its
+metrics.json and nothing but what a run writes; a sweep folder by its sweep.yaml and
+runs.csv and nothing but what a sweep writes). Any other existing folder is refused in one
+line that says what is in it. Folders are made with the user's normal permissions (the
+umask's), not the 0700 of a temporary folder.
+"""
+
+import contextlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import List, Optional
+
+from drake_polish.errors import OutputExistsError
+
+# What a run writes into its folder (experiments.run, the sweep's run.json), and a sweep
+# into its own.
+RUN_ENTRIES = {"metrics.json", "log.npz", "plots", "recording.html", "diagram.dot",
+               "run.json", "index.html", "removal.npz", "bridge.json", "path.json"}
+SWEEP_ENTRIES = {"sweep.yaml", "runs.csv", "runs.csv.tmp", "summary.md", "map.md", "plots",
+                 "runs", "index.html"}
+# A folder of several runs (`drake-polish run` with several scenarios: the main job's
+# results/) holds run folders and the comparison table.
+BATCH_FILES = {"comparison.md", "index.html"}
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def make_public(path: Path):
+    """Gives a folder made by mkdtemp (0700) the permissions a plain mkdir would."""
+    os.chmod(path, 0o777 & ~_umask())
+
+
+def is_run_folder(path: Path) -> bool:
+    path = Path(path)
+    if not (path / "metrics.json").is_file():
+        return False
+    return all(entry.name in RUN_ENTRIES for entry in path.iterdir())
+
+
+def is_sweep_folder(path: Path) -> bool:
+    path = Path(path)
+    if not ((path / "sweep.yaml").is_file() and (path / "runs.csv").is_file()):
+        return False
+    if not all(entry.name in SWEEP_ENTRIES for entry in path.iterdir()):
+        return False
+    runs = path / "runs"
+    return not runs.exists() or all(
+        is_run_folder(run) or run.name.startswith(".") for run in runs.iterdir())
+
+
+def describe(path: Path) -> str:
+    """What an existing folder holds, in a few words ("5 run folders and comparison.md")."""
+    path = Path(path)
+    if not path.is_dir():
+        return "a file" if path.exists() else "nothing"
+    entries = sorted(path.iterdir())
+    if not entries:
+        return "nothing"
+    if is_sweep_folder(path):
+        return "a sweep's results"
+    if is_run_folder(path):
+        return "a run's results"
+    runs = [e for e in entries if e.is_dir() and is_run_folder(e)]
+    sweeps = [e for e in entries if e.is_dir() and is_sweep_folder(e)]
+    others = [e for e in entries if e not in runs and e not in sweeps]
+    parts = []
+    if runs:
+        parts.append(f"{len(runs)} run folder{'s' if len(runs) > 1 else ''}")
+    if sweeps:
+        parts.append(f"{len(sweeps)} sweep folder{'s' if len(sweeps) > 1 else ''}")
+    shown = [e.name + ("/" if e.is_dir() else "") for e in others[:3]]
+    if len(others) > 3:
+        shown.append(f"{len(others) - 3} more")
+    parts += shown
+    return ", ".join(parts[:-1]) + " and " + parts[-1] if len(parts) > 1 else parts[0]
+
+
+def check_target(path: Path, kind: str, force: bool, suggestion: Optional[Path] = None,
+                 resume: bool = False):
+    """Refuses (OutputExistsError, one line) an existing `path` unless it may be replaced:
+    --force and a folder of this `kind` ("run" or "sweep"; an empty folder always may).
+    resume: a sweep folder may be continued."""
+    path = Path(path)
+    if not path.exists():
+        return
+    if path.is_dir() and not any(path.iterdir()):
+        return
+    own = is_run_folder(path) if kind == "run" else is_sweep_folder(path)
+    if own and (force or resume):
+        return
+    if own:
+        hint = ("pass --resume to continue it, --force to replace it, or give another --out"
+                if kind == "sweep" else "pass --force to replace it, or give another --out")
+        raise OutputExistsError(f"exists (holds {describe(path)}): {hint}", file=path)
+    better = f", e.g. {suggestion}" if suggestion is not None else ""
+    raise OutputExistsError(f"holds {describe(path)}, not a {kind}'s results: --force "
+                            f"replaces only those; give a new --out{better}", file=path)
+
+
+def check_file_target(path: Path, force: bool, own):
+    """Refuses an existing file unless --force and `own(path)` (it is this project's)."""
+    path = Path(path)
+    if not path.exists():
+        return
+    if path.is_file() and force and own(path):
+        return
+    what = "was not written by this command" if path.is_file() else "is a folder"
+    raise OutputExistsError(
+        "exists; pass --force to replace it" if path.is_file() and own(path) else
+        f"exists and {what}: give another name", file=path)
+
+
+def new_scratch(out_dir: Path) -> Path:
+    """A fresh temporary folder beside out_dir, with the user's normal permissions."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
+    make_public(tmp)
+    return tmp
+
+
+def replace_with(tmp_dir: Path, out_dir: Path):
+    """Moves the finished temporary folder to out_dir, replacing what check_target allowed."""
+    out_dir = Path(out_dir)
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    Path(tmp_dir).rename(out_dir)
+
+
+@contextlib.contextmanager
+def results_folder(out_dir: Path, force: bool, kind: str = "run",
+                   suggestion: Optional[Path] = None):
+    """A temporary folder beside out_dir, renamed to out_dir when the block ends.
+
+    If the block fails, what it wrote is kept under out_dir (no result is lost); if it
+    wrote nothing, the temporary folder is removed and out_dir is left as it was.
+    """
+    check_target(out_dir, kind, force, suggestion)
+    tmp_dir = new_scratch(out_dir)
+    try:
+        yield tmp_dir
+    except BaseException:
+        if any(tmp_dir.iterdir()):
+            replace_with(tmp_dir, out_dir)
+        else:
+            shutil.rmtree(tmp_dir)
+        raise
+    replace_with(tmp_dir, out_dir)
+
+
+def run_targets(out: Path, names: List[str], single: bool) -> List[Path]:
+    """Where each of several runs goes: `out` itself for one scenario given with --out, else
+    out/<name> each."""
+    return [Path(out)] if single else [Path(out) / name for name in names]
