@@ -62,6 +62,8 @@ def cmd_run(args) -> int:
         raise UsageError(f"{jobs} must be a whole number >= 1", key="--jobs", value=jobs)
     # Every scenario is checked and prepared (its part, its start) before the first runs.
     loaded = [prepare_scenario(load_scenario(path)) for path in paths]
+    if args.plan_only:
+        return _plan_only(paths, loaded, targets, args.force)
     options = RunOptions(duration=args.duration, recording=not args.no_recording,
                          graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
                          realtime_rate=args.realtime_rate, hold_viewer=args.meshcat)
@@ -94,11 +96,41 @@ FK_LABELS = {
 }
 
 
+def _plan_only(paths, loaded, targets, force) -> int:
+    """--plan-only: each scenario's planned path in numbers (printed) and in its folder
+    (path.json, plots/path.png), nothing simulated."""
+    from drake_polish.experiments.output import results_folder
+    from drake_polish.experiments.path_report import plot_path_coverage, write_plan
+    for path, scenario, target in zip(paths, loaded, targets):
+        plan = scenario.prepared.path if scenario.prepared is not None else None
+        if plan is None:
+            raise UsageError(f"plans nothing: --plan-only is for the planned reference shapes "
+                             f"(raster, spiral, boundary, waypoints), not "
+                             f"{scenario.scenario.reference.shape!r}", file=path)
+        duration = scenario.scenario.duration
+        needed = plan.t_path_end
+        print(f"{path.stem}: {plan.shape} of {plan.describe()}, {plan.length:.3f} m on the "
+              f"surface, {plan.path_time:.1f} s at {plan.profile.speed * 1e3:g} mm/s, after "
+              f"{plan.travel:.3f} m ({plan.t_path_start:.1f} s) from the start onto it. The "
+              f"path ends {needed:.1f} s after engagement; the scenario's "
+                f"duration {duration:g} s " + ("covers it" if duration > needed + 3 else
+                                              "may end before it (engagement takes ~2-6 s)")
+              + f" -> {target}")
+        with results_folder(target, force) as tmp:
+            write_plan(plan, tmp)
+            plot_path_coverage(plan, tmp / "plots" / "path.png",
+                               f"{scenario.scenario.name}: the plan")
+    return 0
+
+
 def cmd_fk(args) -> int:
     import numpy as np
     if len(args.q) != 7:
         raise UsageError(f"fk needs the 7 joint angles Q0 ... Q6 (rad), got {len(args.q)}")
-    q = np.array(args.q, dtype=float)
+    try:
+        q = np.array([float(v) for v in args.q])
+    except ValueError as e:
+        raise UsageError(f"fk: joint angles must be numbers (rad) ({e})") from e
     if not np.all(np.isfinite(q)):
         raise UsageError("fk: joint angles must be finite numbers (rad)")
     from drake_polish.kinematics import forward_kinematics_report
@@ -218,7 +250,8 @@ def make_parser() -> argparse.ArgumentParser:
         epilog=_examples(
             "drake-polish run                                   # the main job, into results/",
             "drake-polish run comparison_asg --out results/asg  # one scenario: --out is its folder",
-            "drake-polish run dynamic reorientation --out results   # several: one folder each"))
+            "drake-polish run dynamic reorientation --out results   # several: one folder each",
+            "drake-polish run raster_flat --plan-only --out results/plan  # the path alone"))
     run.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                      help="scenario files or names of shipped ones (default: the Section 8.2 "
                           "comparison for FSG, ASG, admittance, PI and impedance, plus a "
@@ -239,6 +272,10 @@ def make_parser() -> argparse.ArgumentParser:
                           "it goes")
     run.add_argument("--force", action="store_true",
                      help="replace an earlier run's results folder (never anything else)")
+    run.add_argument("--plan-only", action="store_true",
+                     help="plan a scenario's tool path (raster, spiral, boundary, waypoints): "
+                          "print its length and time, write path.json and plots/path.png, "
+                          "simulate nothing")
     run.add_argument("--jobs", type=int, metavar="N",
                      help="scenarios run at once, one worker process each (default: one per "
                           "core, at most one per scenario)")
@@ -296,7 +333,7 @@ def make_parser() -> argparse.ArgumentParser:
                     "centre point at seven joint angles.",
         epilog=_examples("drake-polish fk 0.003 -0.577 0.002 2.044 -0.067 0.104 3.382",
                          "drake-polish fk 0 -0.5 0 2 0 0.1 3.4 --json"))
-    fk.add_argument("q", nargs="*", type=float, metavar="Q0 ... Q6",
+    fk.add_argument("q", nargs="*", metavar="Q0 ... Q6",
                     help="the seven joint angles (rad), right_j0 ... right_j6 (required)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
     fk.set_defaults(func=cmd_fk)

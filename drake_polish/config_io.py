@@ -40,7 +40,7 @@ def read_scenario_data(path: Path) -> dict:
 
 # The keys of a scenario that name a file: a relative name is taken from the folder of the
 # file that names it (the scenario's, or a sweep's for its overrides and axes).
-FILE_KEYS = (("station", "part", "file"),)
+FILE_KEYS = (("station", "part", "file"), ("reference", "file"))
 
 
 def resolve_relative_files(data: dict, folder: Path) -> dict:

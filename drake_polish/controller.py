@@ -45,7 +45,8 @@ from drake_polish.systems.force_filter import ForceSensorFilter, ForceSensorFilt
 from drake_polish.systems.home_task import HomeConfigurationTask, HomeConfigurationTaskConfig
 from drake_polish.systems.kinematics import ToolKinematics
 from drake_polish.systems.pi_force_task import PIForceTask, PIForceTaskConfig
-from drake_polish.systems.reference import ReferencePath, ReferencePathConfig
+from drake_polish.systems.reference import (ReferencePath, ReferencePathConfig,
+                                            ReferenceTrajectory)
 from drake_polish.systems.sensor_faults import FaultsConfig, SensorFaults
 from drake_polish.systems.sliding_mode_task import (SlidingModeForceTask,
                                                     SlidingModeForceTaskConfig)
@@ -153,6 +154,8 @@ class PolishingControllerConfig:
             the tool pose there.
         sensor_period: the period of the raw wrench samples (s): the plant step in
             simulation, the sensor stream's period on a robot. The 73 Hz filter runs at it.
+        trajectory: a planned path's points and clock (reference shapes raster, spiral,
+            boundary, waypoints; drake_polish.toolpath plans it), None for the others.
     """
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     reference: ReferencePathConfig = dataclasses.field(default_factory=ReferencePathConfig)
@@ -160,6 +163,7 @@ class PolishingControllerConfig:
     faults: FaultsConfig = dataclasses.field(default_factory=FaultsConfig)
     q_initial: List[float] = dataclasses.field(default_factory=lambda: list(SAWYER_Q0))
     sensor_period: float = 0.0025
+    trajectory: Optional[ReferenceTrajectory] = None
 
 
 def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
@@ -305,7 +309,7 @@ def _AddLevels2And3(builder, config, n, kinematics, law, arm_state):
     Ts = ctrl.period
     start_pose = kinematics.evaluate(config.q_initial)[0]
     reference = builder.AddNamedSystem("reference_path", ReferencePath(
-        config.reference, start_pose, Ts))
+        config.reference, start_pose, Ts, config.trajectory))
     builder.Connect(law.GetOutputPort("engaged"), reference.GetInputPort("engaged"))
     level2 = builder.AddNamedSystem("level2_tracking", TrackingTask(ctrl.level2, n, Ts))
     builder.Connect(kinematics.GetOutputPort("pose"), level2.GetInputPort("pose"))

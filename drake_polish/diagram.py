@@ -16,14 +16,15 @@ from pydrake.geometry import Rgba
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from drake_polish.cell import BASE_FRAME, PLATE_MODEL, TCP_FRAME
+from drake_polish.cell import BASE_FRAME, PLATE_MODEL, TCP_FRAME, TOOL_MODEL
 from drake_polish.controller import AddPolishingController, controller_start_pose
 from drake_polish.scenario import (PolishingScenario, PreparedScenario,
-                                   prepare_polishing_scenario)
+                                   prepare_polishing_scenario, removal_sample_period)
 from drake_polish.start import surface_at_start, surface_point_below
 from drake_polish.station import MakePolishingStation
 from drake_polish.systems.ground_truth import GroundTruth
 from drake_polish.systems.reference import path_xy
+from drake_polish.systems.removal import RemovalAccumulator, removal_grid
 
 # Signals logged at every control tick: log name -> output port name of the controller.
 # (The log names are what log.npz has always held.)
@@ -60,6 +61,7 @@ class PolishingDiagram:
         loggers: the VectorLogSink of each logged signal, by log name.
         start_pose: the tool pose p at q_initial (the reference path starts there).
         X_W_base: the arm base's pose in the world.
+        removal: the RemovalAccumulator (a scenario with `process:`), else None.
     """
     diagram: object
     station: object
@@ -67,6 +69,7 @@ class PolishingDiagram:
     loggers: Dict[str, object]
     start_pose: np.ndarray
     X_W_base: object
+    removal: object = None
 
     @property
     def supervisor(self):
@@ -101,6 +104,10 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     ports = {name: controller.GetOutputPort(port) for name, port in CONTROLLER_SIGNALS.items()}
     ports.update({name: station.GetOutputPort(port) for name, port in STATION_SIGNALS.items()})
     ports["truth"] = truth.GetOutputPort("truth")
+    removal = None
+    if scenario.process is not None:
+        removal = _AddRemoval(builder, scenario, prepared, station, plant)
+        ports["removal_rate"] = removal.GetOutputPort("removal_rate")
     loggers = {}
     for name, port in ports.items():
         loggers[name] = LogVectorOutput(port, builder, Ts)
@@ -111,11 +118,30 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     X_W_base = plant.GetFrameByName(BASE_FRAME).CalcPoseInWorld(plant.CreateDefaultContext())
     start_pose = controller_start_pose(controller)
     if meshcat is not None:
-        _draw_reference(meshcat, scenario,
-                        controller.GetSubsystemByName("reference_path").center, start_pose,
-                        X_W_base)
+        if prepared.path is not None:
+            _draw_planned_path(meshcat, prepared.path, X_W_base)
+        else:
+            _draw_reference(meshcat, scenario,
+                            controller.GetSubsystemByName("reference_path").center,
+                            start_pose, X_W_base)
         _frame_the_work(meshcat, X_W_base @ np.asarray(start_pose[:3], dtype=float))
-    return PolishingDiagram(diagram, station, controller, loggers, start_pose, X_W_base)
+    return PolishingDiagram(diagram, station, controller, loggers, start_pose, X_W_base,
+                            removal)
+
+
+def _AddRemoval(builder, scenario, prepared, station, plant):
+    """The removal map's accumulator over the part's footprint (what the surface gets)."""
+    surface = prepared.station.surface
+    half = scenario.station.plate_support.half_size
+    bounds = surface.bounds if surface is not None else (-half, half, -half, half)
+    grid = removal_grid(bounds, scenario.process.grid, surface)
+    tool = plant.GetBodyByName("tool", plant.GetModelInstanceByName(TOOL_MODEL))
+    removal = builder.AddNamedSystem("removal", RemovalAccumulator(
+        plant, tool, plant.GetBodyByName(PLATE_MODEL), plant.GetFrameByName(TCP_FRAME), grid,
+        scenario.process, removal_sample_period(scenario)))
+    for name in ("query_object", "body_poses", "body_spatial_velocities"):
+        builder.Connect(station.GetOutputPort(name), removal.GetInputPort(name))
+    return removal
 
 
 # The default camera: 0.73 m from the tool's start, from beyond the plate and above it, so
@@ -145,4 +171,15 @@ def _draw_reference(meshcat, scenario, center, start_pose, X_W_base):
     points_W = np.array([X_W_base @ p for p in points]).T
     if cfg.shape == "point":
         points_W[2, 1] -= 0.02  # a short vertical tick at the point
+    meshcat.SetLine("/drake/reference_path", points_W, 3.0, Rgba(0.1, 0.8, 0.1, 1.0))
+
+
+def _draw_planned_path(meshcat, plan, X_W_base):
+    """A planned path as a line on the part (2 mm above its surface, every 5 mm)."""
+    R, p = plan.X_BP[:3, :3], plan.X_BP[:3, 3]
+    step = max(1, int(round(0.005 / max(float(np.median(np.diff(plan.s))), 1e-9))))
+    points = plan.points[::step]
+    normals = np.array([plan.surface.normal(*plan.surface.clamp(x, y)) for x, y, _ in points])
+    points_B = (points + 0.002 * normals) @ R.T + p
+    points_W = np.array([X_W_base @ q for q in points_B]).T
     meshcat.SetLine("/drake/reference_path", points_W, 3.0, Rgba(0.1, 0.8, 0.1, 1.0))

@@ -21,20 +21,22 @@ Every config's own validate() names its field; this module places it (`station.s
 import dataclasses
 import math
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.cell import arm_joint_count
+from drake_polish.cell import TOOL_FACE_SIDE, arm_joint_count
 from drake_polish.config_io import data_kind, read_scenario_data, typed_from_data
 from drake_polish.controller import ControllerConfig, PolishingControllerConfig
 from drake_polish.core.design import Severity, check_design
 from drake_polish.errors import ConfigError, ScenarioError, prefixed, require
 from drake_polish.station import PreparedStation, StationConfig, prepare_station
 from drake_polish.systems.reference import ReferencePathConfig
+from drake_polish.systems.removal import ProcessConfig
 from drake_polish.systems.sensor_faults import FaultsConfig
 from drake_polish.systems.supervisor import SupervisorConfig
+from drake_polish.toolpath.plan import PlannedPath, check_on_part, check_reach, plan_path
 
 # The robot controller's bandwidth f_RC the design rules compare with (Section 8.1: about
 # 30 Hz, which the simulated joint servo is built to match).
@@ -65,6 +67,8 @@ class PolishingScenario:
         phases: windows for per-phase metrics (the whole contact phase is always reported).
         supervisor: the safety supervisor's thresholds.
         faults: faults injected on purpose (sensor, communication).
+        process: what the surface gets: material removal by Preston's law
+            (ProcessConfig; None: no removal map).
         recording_fps: frames per second of the Meshcat recording.
         simulator: Drake's SimulatorConfig (the plant is discrete, so its integrator settings
             do not matter; target_realtime_rate > 0 paces a run for live viewing).
@@ -80,6 +84,7 @@ class PolishingScenario:
     phases: List[PhaseConfig] = dataclasses.field(default_factory=list)
     supervisor: SupervisorConfig = dataclasses.field(default_factory=SupervisorConfig)
     faults: FaultsConfig = dataclasses.field(default_factory=FaultsConfig)
+    process: Optional[ProcessConfig] = None
     recording_fps: float = 20.0
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
 
@@ -132,6 +137,14 @@ def _validate(scenario: PolishingScenario):
     for key in ("reference", "supervisor", "faults"):
         with prefixed(key):
             getattr(scenario, key).validate()
+    if scenario.process is not None:
+        with prefixed("process"):
+            scenario.process.validate(TOOL_FACE_SIDE)
+        period = removal_sample_period(scenario)
+        h = scenario.station.plant.time_step
+        require(abs(period / h - round(period / h)) <= 1e-9 and round(period / h) >= 1,
+                "process.sample_period", period,
+                f"is not a whole multiple of the plant step {h} s")
     for i, phase in enumerate(scenario.phases):
         require(phase.t1 > phase.t0, f"phases[{i}].t1", phase.t1,
                 f"must come after t0 = {phase.t0} s")
@@ -140,6 +153,13 @@ def _validate(scenario: PolishingScenario):
         ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
     except Exception as e:  # Drake raises RuntimeError naming the bad value.
         raise ConfigError(_first_line(e), key="simulator") from e
+
+
+def removal_sample_period(scenario: PolishingScenario) -> float:
+    """How often the removal samples the contact patch (s): process.sample_period, or the
+    control period."""
+    period = scenario.process.sample_period if scenario.process is not None else None
+    return scenario.controller.period if period is None else period
 
 
 def _check_rates(scenario: PolishingScenario):
@@ -194,9 +214,12 @@ class PreparedScenario:
     Attributes:
         scenario: the scenario.
         station: the prepared station (joint angles at t = 0, the part's model file).
+        path: a planned reference path (drake_polish.toolpath.plan.PlannedPath), None for
+            a circle or a point.
     """
     scenario: PolishingScenario
     station: PreparedStation
+    path: Optional[PlannedPath] = None
 
     @property
     def q_initial(self) -> List[float]:
@@ -209,26 +232,37 @@ class PreparedScenario:
         return PolishingControllerConfig(
             controller=scenario.controller, reference=scenario.reference,
             supervisor=scenario.supervisor, faults=scenario.faults,
-            q_initial=self.q_initial, sensor_period=scenario.station.plant.time_step)
+            q_initial=self.q_initial, sensor_period=scenario.station.plant.time_step,
+            trajectory=None if self.path is None else self.path.trajectory())
 
 
 def prepare_polishing_scenario(scenario: PolishingScenario,
                                source: str = "") -> PreparedScenario:
-    """Generates the part, solves a computed start and checks the start (ScenarioError
-    naming the file, the key and the value). May write the part's mesh into the cache."""
+    """Generates the part, solves a computed start, checks the start and plans a planned
+    reference path (ScenarioError naming the file, the key and the value). May write the
+    part's mesh into the cache."""
     try:
         with prefixed("station"):
             station = prepare_station(scenario.station,
                                       scenario.controller.level1.approach_speed)
+        path = None
+        if scenario.reference.planned:
+            with prefixed("reference"):
+                path = plan_path(scenario.reference, scenario.station, station)
+            with prefixed("station.part"):
+                check_on_part(path)
+            with prefixed("reference"):
+                check_reach(path, station.q_initial, scenario.reference)
     except ConfigError as error:
         raise ScenarioError(error.reason, file=source, key=error.key,
                             value=error.value) from error
     except OSError as error:  # the part cache cannot be written
         raise ScenarioError(f"cannot prepare the part: {error}", file=source,
                             key="station.part") from error
-    return PreparedScenario(scenario, station)
+    return PreparedScenario(scenario, station, path)
 
 
 __all__ = ["DESIGN_F_RC_HZ", "PhaseConfig", "PolishingScenario", "PreparedScenario",
+           "removal_sample_period",
            "check_polishing_scenario", "load_polishing_scenario",
            "polishing_scenario_from_data", "prepare_polishing_scenario"]

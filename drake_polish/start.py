@@ -188,21 +188,30 @@ def _solve_start(q0: Tuple[float, ...], X_BS_matrix: Tuple[float, ...], clearanc
     X_BS = RigidTransform(np.array(X_BS_matrix).reshape(4, 4))
     # The surface point below the TCP, and the normal the tool is to stand on there.
     foot, z_S = surface_point_below(X_BS, tcp_pose(q0).translation(), surface)
-    target = foot + clearance * z_S
+    q = solve_tool_pose(q0, foot + clearance * z_S, -z_S)
+    return None if q is None else tuple(q)
+
+
+def solve_tool_pose(q_guess, p_BT, z_B) -> Optional[List[float]]:
+    """Joint angles (within the joint limits) that put the TCP at p_BT with the tool's axis
+    along z_B (base frame), the solution closest to q_guess (InverseKinematics); None if
+    there is none."""
+    plant, tcp = _arm()
+    target = np.asarray(p_BT, dtype=float)
     ik = InverseKinematics(plant)
     q = ik.q()
     ik.AddPositionConstraint(tcp, np.zeros(3), plant.world_frame(), target - 1e-6,
                              target + 1e-6)
-    ik.AddAngleBetweenVectorsConstraint(plant.world_frame(), -z_S, tcp,
+    ik.AddAngleBetweenVectorsConstraint(plant.world_frame(), np.asarray(z_B, dtype=float), tcp,
                                         np.array([0.0, 0.0, 1.0]), 0.0, 1e-6)
     prog = ik.get_mutable_prog()
-    q_start = np.asarray(q0, dtype=float)
+    q_start = np.asarray(q_guess, dtype=float)
     prog.AddQuadraticErrorCost(np.eye(len(q_start)), q_start, q)
     prog.SetInitialGuess(q, q_start)
     result = Solve(prog)
     if not result.is_success():
         return None
-    return tuple(float(x) for x in result.GetSolution(q))
+    return [float(x) for x in result.GetSolution(q)]
 
 
 def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
@@ -225,4 +234,4 @@ def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
 
 
 __all__ = ["StartConfig", "StartGeometry", "start_geometry", "check_start", "solve_start",
-           "surface_at_start", "surface_point_below", "tcp_pose"]
+           "solve_tool_pose", "surface_at_start", "surface_point_below", "tcp_pose"]

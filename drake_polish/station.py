@@ -217,8 +217,7 @@ class StationConfig:
             except (ValueError, OSError, IndexError) as error:  # the user's file, read
                 if isinstance(error, ConfigError):
                     raise
-                raise ConfigError(f"cannot be read ({error})", key="file",
-                                  value=self.part.file) from error
+                raise ConfigError(str(error), key="file", value=self.part.file) from error
         if self.part.curved and self.plate_support.corner_held():
             lifted = [k.time for k in self.plate_support.keyframes if k.lift > 0]
             raise ConfigError(
@@ -384,6 +383,8 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     builder.ExportOutput(plant.get_state_output_port(arm), "arm_state")
     builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_body_spatial_velocities_output_port(),
+                         "body_spatial_velocities")
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     if meshcat is not None:

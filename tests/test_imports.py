@@ -18,6 +18,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_polish"
 
 # What a process that only runs the controller against a robot must not load.
 SIMULATOR = ("drake_polish.station", "drake_polish.part", "drake_polish.start",
+             "drake_polish.toolpath",
              "drake_polish.scenario", "drake_polish.diagram", "drake_polish.experiments",
              "drake_polish.cli", "drake_polish.systems.plate_support",
              "drake_polish.systems.ft_sensor", "drake_polish.systems.ground_truth",
@@ -27,7 +28,8 @@ LAYERS = [
     ("drake_polish.errors", "drake_polish.model_paths", "drake_polish.core"),
     ("drake_polish.systems", "drake_polish.cell", "drake_polish.config_io"),
     ("drake_polish.part", "drake_polish.start", "drake_polish.station",
-     "drake_polish.controller", "drake_polish.kinematics", "drake_polish.design_cli"),
+     "drake_polish.controller", "drake_polish.kinematics", "drake_polish.design_cli",
+     "drake_polish.toolpath"),
     ("drake_polish.scenario",),
     ("drake_polish.diagram",),
     ("drake_polish.experiments",),

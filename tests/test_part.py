@@ -102,7 +102,7 @@ def test_a_mesh_surface_interpolates_the_height_and_the_normal():
     (dict(shape="cylinder", axis="z"), "axis: 'z' must be x or y"),
     (dict(shape="cylinder", resolution=0.08), "resolution"),
     (dict(shape="mesh"), "file: shape mesh needs a file"),
-    (dict(shape="mesh", file="part.stl"), "a .vtk or an .obj"),
+    (dict(shape="mesh", file="part.step"), "must be a .vtk, .obj, .stl or .ply"),
     (dict(shape="mesh", file="/nonexistent/part.obj"), "no such file"),
 ])
 def test_a_part_that_cannot_be_made_is_refused(changes, words):

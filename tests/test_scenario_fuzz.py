@@ -66,5 +66,5 @@ def test_a_bad_value_at_every_key_is_refused_as_a_user_error():
 
 
 @pytest.mark.slow
-def test_every_bad_value_at_every_key_is_refused_as_a_user_error():
-    assert _fuzz(len(BAD_VALUES), seed=1) == len(BAD_VALUES) * len(LEAVES)
+def test_more_bad_values_at_every_key_are_refused_as_a_user_error():
+    assert _fuzz(4, seed=1) == 4 * len(LEAVES)

@@ -113,6 +113,10 @@ def reengagement_indices(engaged) -> np.ndarray:
     return rising[rising > np.argmax(engaged)] if engaged.any() else rising[:0]
 
 
+# A phase with less than this of samples (s) is reported as too short, not as figures.
+MIN_PHASE_SECONDS = 1.0
+
+
 def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[float] = None,
                     sliding_mode: bool = True, surface=None):
     """Whole-contact-phase metrics and one set per phase (clipped to the contact phase).
@@ -135,11 +139,22 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
     result = {"t_engaged": t_engaged, "reengagements": int(rising.size),
               "reengagement_times": [float(times[i]) for i in rising],
               "contact_phase": window_metrics(log, contact, fz_ref, xy_err, sliding_mode)}
-    result["phases"] = []
+    result["phases"], result["warnings"] = [], []
+    t_end = float(times[-1])
+    period = float(times[1] - times[0]) if times.size > 1 else 0.0
     for phase in phases:
+        # Clipped to the run: a short run (--duration) reports what it has of a phase.
+        t0, t1 = min(phase.t0, t_end), min(phase.t1, t_end)
         mask = contact & (times >= phase.t0) & (times <= phase.t1)
-        entry = {"name": phase.name, "t0": phase.t0,
-                 "t1": phase.t1 if math.isfinite(phase.t1) else float(times[-1])}
-        entry.update(window_metrics(log, mask, fz_ref, xy_err, sliding_mode))
+        entry = {"name": phase.name, "t0": t0, "t1": t1}
+        covered = int(mask.sum()) * period
+        if covered < MIN_PHASE_SECONDS:
+            entry.update(samples=int(mask.sum()), too_short=True)
+            result["warnings"].append(
+                f"phase {phase.name!r} ({phase.t0:g}-{phase.t1:g} s) has {covered:.2f} s of "
+                f"samples in contact in this run (to {t_end:g} s): too short to report "
+                f"(less than {MIN_PHASE_SECONDS:g} s)")
+        else:
+            entry.update(window_metrics(log, mask, fz_ref, xy_err, sliding_mode))
         result["phases"].append(entry)
     return result

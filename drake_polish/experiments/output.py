@@ -40,8 +40,10 @@ def make_public(path: Path):
 
 
 def is_run_folder(path: Path) -> bool:
+    """A run's folder (its metrics.json), or a plan's (--plan-only: its path.json), holding
+    nothing but what those write."""
     path = Path(path)
-    if not (path / "metrics.json").is_file():
+    if not ((path / "metrics.json").is_file() or (path / "path.json").is_file()):
         return False
     return all(entry.name in RUN_ENTRIES for entry in path.iterdir())
 

@@ -37,9 +37,11 @@ def comparison_table(runs: Dict[str, dict]) -> str:
     for title, data in sections:
         lines.append(f"| **{title}** |" + " |" * len(names))
         for key, label, fmt in ROWS:
-            lines.append(f"| {label} | " + " | ".join(format_cell(data[n].get(key), fmt)
-                                                      for n in names) + " |")
+            lines.append(f"| {label} | " + " | ".join(
+                "too short" if data[n].get("too_short") else format_cell(data[n].get(key), fmt)
+                for n in names) + " |")
         lines.append("| u_z⁺ min / max / final (m/s) | " + " | ".join(
+            "too short" if data[n].get("too_short") else
             "{:.4f} / {:.4f} / {:.4f}".format(*(data[n].get("gain", {}).get(k, float("nan"))
                                                 for k in ("min", "max", "final")))
             if data[n].get("gain") else "n/a" for n in names) + " |")

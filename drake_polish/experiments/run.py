@@ -27,13 +27,19 @@ from pydrake.common import RandomGenerator
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from drake_polish.cell import PLATE_MODEL
 from drake_polish.controller import law_label
 from drake_polish.diagram import MakePolishingDiagram, PolishingDiagram
 from drake_polish.errors import ScenarioError
 from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
 from drake_polish.experiments.metrics import compute_metrics
 from drake_polish.experiments.output import results_folder
+from drake_polish.experiments.path_report import (engaged_time, path_metrics, path_phase,
+                                                  plot_path_coverage, write_plan)
 from drake_polish.experiments.progress import STDERR, ProgressLine, bar
+from drake_polish.experiments.removal_report import (color_part, plot_removal, region_of,
+                                                     removal_map, removal_metrics,
+                                                     write_removal)
 from drake_polish.experiments.plots import write_plots
 from drake_polish.experiments.scenarios import (LoadedScenario, prepare_scenario,
                                                 scenario_from_data)
@@ -92,6 +98,9 @@ class SimulationResult:
         X_W_base: the arm base's pose in the world (4x4).
         diagram: the simulated Diagram (for its graph).
         error: the exception that ended a "failed" or "interrupted" run.
+        removal: {"volumes" [ny, nx] (m³), "grid" (RemovalGrid), "totals"} of a run with a
+            process, else None.
+        X_W_part: the part's pose in the world at the end (4x4).
     """
     times: np.ndarray
     log: Dict[str, np.ndarray]
@@ -105,6 +114,8 @@ class SimulationResult:
     X_W_base: np.ndarray
     diagram: object = None
     error: Optional[BaseException] = None
+    removal: Optional[dict] = None
+    X_W_part: Optional[np.ndarray] = None
 
 
 def _progress(duration: float, stream) -> ProgressLine:
@@ -234,11 +245,19 @@ def _collect(built, context, scenario, outcome: _Outcome, wall, timer) -> Simula
     if outcome.status == "aborted":
         reason += _abort_detail(log, times, outcome.t_abort, scenario)
     t_end = float(context.get_time())
+    removal = None
+    if built.removal is not None:
+        removal_context = built.removal.GetMyContextFromRoot(context)
+        removal = {"volumes": built.removal.volumes(removal_context),
+                   "grid": built.removal.grid, "totals": built.removal.totals(removal_context)}
+    plant = built.station.GetSubsystemByName("plant")
+    plant_context = plant.GetMyContextFromRoot(context)
+    X_W_part = plant.GetBodyByName(PLATE_MODEL).EvalPoseInWorld(plant_context).GetAsMatrix4()
     return SimulationResult(
         times=times, log=log, status=outcome.status, reason=reason, t_abort=outcome.t_abort,
         t_end=t_end, wall_time_s=wall, real_time_factor=t_end / wall if wall > 0 else None,
         controller_tick_us_median=timer.median_us(), X_W_base=built.X_W_base.GetAsMatrix4(),
-        diagram=built.diagram, error=outcome.error)
+        diagram=built.diagram, error=outcome.error, removal=removal, X_W_part=X_W_part)
 
 
 def _abort_detail(log, times, t_abort, scenario) -> str:
@@ -345,15 +364,32 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
                                 live=options.meshcat,
                                 realtime_rate=options.realtime_rate if options.meshcat else 0.0,
                                 prepared=loaded.prepared)
+    plan = loaded.prepared.path if loaded.prepared is not None else None
     metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
-                                options.duration)
+                                options.duration, plan)
+    title = f"{scenario.name} ({law_label(scenario.controller)})"
+    if plan is not None:
+        write_plan(plan, tmp_dir)
     if result.times.size > 1:
         np.savez_compressed(tmp_dir / "log.npz", time=result.times, **result.log)
         if options.plots:
             write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
-                        tmp_dir / "plots",
-                        f"{scenario.name} ({law_label(scenario.controller)})",
+                        tmp_dir / "plots", title,
                         scenario.controller.force_law == "sliding_mode")
+            if plan is not None:  # the plan and the contact trace over the part
+                plot_path_coverage(plan, tmp_dir / "plots" / "path.png", title, result.log,
+                                   result.times, result.X_W_base, result.t_abort)
+    if result.removal is not None:
+        removal = removal_map(result.removal["volumes"], result.removal["grid"],
+                              region_of(scenario.process, result.removal["grid"], plan,
+                                        scenario.station.surface()))
+        metrics["removal"] = removal_metrics(removal, result.removal["totals"])
+        write_removal(tmp_dir, removal)
+        if options.plots:
+            plot_removal(removal, tmp_dir / "plots" / "removal.png", title, plan,
+                         metrics["removal"], scenario.reference.angle_deg)
+        if meshcat is not None:
+            color_part(meshcat, removal, result.X_W_part, scenario.station.surface())
     (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
     if meshcat is not None and options.recording:
         (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
@@ -365,8 +401,10 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
 
 
 def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, source: str = "",
-                      warnings: List[str] = (), duration: Optional[float] = None) -> dict:
-    """The contents of metrics.json for one polishing run."""
+                      warnings: List[str] = (), duration: Optional[float] = None,
+                      plan=None) -> dict:
+    """The contents of metrics.json for one polishing run (plan: its planned path, whose
+    phase "path" and path metrics it then has)."""
     metrics = {
         "scenario": scenario.name,
         "source": source,
@@ -385,8 +423,12 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
     if result.status != "completed":
         metrics["t_abort"] = result.t_abort
     if result.times.size > 1:
+        phases = list(scenario.phases)
+        if plan is not None and not any(p.name == "path" for p in phases):
+            phase = path_phase(plan, engaged_time(result.log, result.times))
+            phases += [phase] if phase is not None else []
         summary = compute_metrics(result.log, result.times, scenario.controller.level1.fz_ref,
-                                  result.X_W_base, scenario.phases, result.t_abort,
+                                  result.X_W_base, phases, result.t_abort,
                                   scenario.controller.force_law == "sliding_mode",
                                   scenario.station.surface())
         metrics["t_engaged"] = summary["t_engaged"]
@@ -394,6 +436,11 @@ def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, sou
         metrics["reengagement_times"] = summary["reengagement_times"]
         metrics.update(summary["contact_phase"])
         metrics["phases"] = summary["phases"]
+        metrics["warnings"] = metrics["warnings"] + summary["warnings"]
+        if plan is not None:
+            metrics.update(path_metrics(plan, result.log, result.times, result.X_W_base,
+                                        result.t_end, result.t_abort if result.status
+                                        != "completed" else None))
     return metrics
 
 

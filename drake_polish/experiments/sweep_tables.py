@@ -20,7 +20,7 @@ SUMMARY_METRICS = [("contact_fraction", min), ("contact_losses", max),
 PLOT_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction",
                 "contact_fraction", "force_max_abs_error_N", "tilt_rms_deg"]
 HEATMAP_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction"]
-NOT_METRICS = ("description", "source", "warnings", "phases", "gain")
+NOT_METRICS = ("description", "source", "warnings", "phases", "gain", "removal", "path")
 FINISHED = ("completed", "aborted")
 
 
@@ -34,6 +34,8 @@ def flatten_metrics(metrics: dict) -> Dict[str, Any]:
             row[key] = value
     for key, value in (metrics.get("gain") or {}).items():
         row[f"gain.{key}"] = value
+    for key, value in (metrics.get("removal") or {}).items():
+        row[f"removal.{key}"] = value
     for phase in metrics.get("phases") or []:
         for key, value in phase.items():
             if key in ("name", "t0", "t1"):

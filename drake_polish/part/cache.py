@@ -19,9 +19,9 @@ import numpy as np
 
 from drake_polish.errors import ConfigError
 from drake_polish.part.config import PartConfig
-from drake_polish.part.mesh import (grid_surface, part_sdf, read_vtk, sheet_inertia, sheet_obj,
+from drake_polish.part.mesh import (grid_surface, part_sdf, sheet_inertia, sheet_obj,
                                     shell_tetrahedra, tetrahedra_volumes, write_vtk)
-from drake_polish.part.surface import part_surface, surface_key
+from drake_polish.part.surface import part_surface, surface_key, user_tetrahedra
 
 # The generator's own source: a change to it never reuses an older mesh.
 _GENERATOR_SHA = hashlib.sha256(b"".join(
@@ -49,7 +49,7 @@ def _generate(config: PartConfig, half_size: float, folder: Path):
         vertices, triangles = grid_surface(surface, config.grid_resolution())
         normals = np.array([surface.normal(x, y) for x, y, _ in vertices])
     if config.shape == "mesh" and Path(config.file).suffix.lower() == ".vtk":
-        points, tets = read_vtk(config.file)
+        points, tets = user_tetrahedra(config)
         inverted = int(np.sum(tetrahedra_volumes(points, tets) <= 0))
         why = "Drake needs every tetrahedron of positive volume"
     else:

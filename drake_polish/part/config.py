@@ -3,7 +3,7 @@
 import dataclasses
 import math
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 from drake_polish.errors import ConfigError, require
 
@@ -12,6 +12,21 @@ PART_SHAPES = ("flat", "cylinder", "sphere", "saddle", "mesh")
 # range the part_resolution sweep checked.
 FACETS_PER_RADIUS = 25.0
 MIN_RESOLUTION, MAX_RESOLUTION = 0.004, 0.024
+
+
+@dataclasses.dataclass
+class PartPoseConfig:
+    """Where a user's mesh file's own frame F goes in the part frame P (X_PF).
+
+    Attributes:
+        xyz: F's origin in P (m, after the file's scale).
+        rpy_deg: F's roll, pitch, yaw in P (degrees).
+    """
+    xyz: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy_deg: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+MESH_SUFFIXES = (".vtk", ".obj", ".stl", ".ply")
 
 
 @dataclasses.dataclass
@@ -27,11 +42,15 @@ class PartConfig:
         convex: True: the surface falls away from the apex (a hood, a roof); False: it rises
             (a trough). The saddle rises along x and falls along y (False swaps them).
         file: shape "mesh": a tetrahedral .vtk (used as it is; its top surface, the faces
-            whose outward normal points up, is the working surface) or a triangulated surface
-            .obj (turned into a shell `depth` deep). In metres, in the part frame (its apex,
-            where the tool starts, at the origin), the working surface facing +z; a
-            relative path is taken from the scenario file's folder. A sweep's workers on
-            other machines need the file at the same path.
+            whose outward normal points up, is the working surface) or a triangulated
+            surface, .obj, .stl or .ply as CAD tools export them (turned into a shell
+            `depth` deep: of a closed solid, its top faces; of an open sheet, the sheet).
+            After `scale` and `pose`, in metres in the part frame (its apex, where the tool
+            starts, at the origin), the working surface facing +z, within the support's
+            footprint; a relative path is taken from the scenario file's folder. A sweep's
+            workers on other machines need the file at the same path.
+        scale: the file's units in metres (0.001 for a file in millimetres).
+        pose: where the file's frame goes in the part frame (PartPoseConfig).
         depth: the compliant shell's depth along the normal (m); as the flat plate's box.
         resolution: the generated surface grid's spacing (m); None = grid_resolution's
             rule, the smallest radius / 25 within [4, 24] mm: the grid's facets then turn
@@ -46,6 +65,8 @@ class PartConfig:
     axis: str = "x"
     convex: bool = True
     file: Optional[str] = None
+    scale: float = 1.0
+    pose: PartPoseConfig = dataclasses.field(default_factory=PartPoseConfig)
     depth: float = 0.02
     resolution: Optional[float] = None
 
@@ -77,9 +98,16 @@ class PartConfig:
                     f"must lie in (0, {half_size / 4:g}] m (a quarter of the half size)")
         if self.shape == "mesh":
             if not self.file:
-                raise ConfigError("shape mesh needs a file (a .vtk or .obj)", key="file")
-            require(Path(self.file).suffix.lower() in (".vtk", ".obj"), "file", self.file,
-                    "must be a .vtk or an .obj")
+                raise ConfigError("shape mesh needs a file (.vtk, .obj, .stl or .ply)",
+                                  key="file")
+            require(Path(self.file).suffix.lower() in MESH_SUFFIXES, "file", self.file,
+                    "must be a .vtk, .obj, .stl or .ply")
+            require(0 < self.scale < math.inf, "scale", self.scale,
+                    "must be a finite number > 0 (the file's units in m)")
+            for name in ("xyz", "rpy_deg"):
+                value = list(getattr(self.pose, name))
+                require(len(value) == 3 and all(math.isfinite(v) for v in value),
+                        f"pose.{name}", value, "needs three finite numbers")
             if not Path(self.file).is_file():
                 raise ConfigError(f"no such file {self.file!r}", key="file", value=self.file)
             return self

@@ -160,25 +160,76 @@ def top_surface(points, tets, crease_deg: float = 60.0):
     normals = np.array(normals)
     if not np.any(normals[:, 2] > 0):
         raise ValueError("the tetrahedral mesh has no upward-facing boundary")
+    return grown_top(points, boundary, normals, crease_deg)
+
+
+def grown_top(points, triangles, normals, crease_deg: float = 60.0):
+    """(vertices, triangles), re-indexed: the triangles reached from the most level
+    upward-facing one across edges whose faces turn by less than `crease_deg`."""
     seed = int(np.argmax(normals[:, 2]))  # the most level face: on the surface, never a wall
     edges = {}
-    for f, (a, b, c) in enumerate(boundary):
+    for f, (a, b, c) in enumerate(triangles):
         for e in ((a, b), (b, c), (c, a)):
             edges.setdefault((min(e), max(e)), []).append(f)
     cos_crease = math.cos(math.radians(crease_deg))
     kept, stack = {seed}, [seed]
     while stack:
         f = stack.pop()
-        a, b, c = boundary[f]
+        a, b, c = triangles[f]
         for e in ((a, b), (b, c), (c, a)):
             for g in edges[(min(e), max(e))]:
                 if g not in kept and normals[f] @ normals[g] > cos_crease:
                     kept.add(g)
                     stack.append(g)
-    top = [boundary[f] for f in sorted(kept)]
+    top = [tuple(int(k) for k in triangles[f]) for f in sorted(kept)]
     used = np.unique(np.array(top))
     index = {int(k): i for i, k in enumerate(used)}
-    return points[used], np.array([[index[k] for k in tri] for tri in top])
+    return np.asarray(points)[used], np.array([[index[k] for k in tri] for tri in top])
+
+
+def read_surface_file(path):
+    """(vertices, triangles) of a triangulated surface: .obj by this module, .stl and .ply
+    through trimesh (vertices merged). ValueError for a file that holds no surface."""
+    if Path(path).suffix.lower() == ".obj":
+        return read_obj(path)
+    import trimesh  # the STL and PLY readers are trimesh's (a kept library)
+    try:
+        mesh = trimesh.load(str(path), force="mesh", process=True)
+    except Exception as error:  # noqa: BLE001 -- trimesh raises many kinds
+        raise ValueError(f"{path}: cannot be read as a mesh ({error})") from error
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise ValueError(f"{path}: holds no triangles (a point cloud or an empty file is "
+                         f"not a surface)")
+    return np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=int)
+
+
+def is_closed(triangles) -> bool:
+    """Whether every edge is shared by exactly two triangles (a solid's boundary)."""
+    count = {}
+    for tri in triangles:
+        for k in range(3):
+            a, b = int(tri[k]), int(tri[(k + 1) % 3])
+            count[(min(a, b), max(a, b))] = count.get((min(a, b), max(a, b)), 0) + 1
+    return bool(count) and all(c == 2 for c in count.values())
+
+
+def working_surface(vertices, triangles, crease_deg: float = 60.0):
+    """(vertices, triangles) of a user's part: a solid's (a closed mesh, outward wound) top
+    faces grown from the most level one; an open sheet faced up as a whole first.
+    ValueError if no face points up."""
+    v, t = np.asarray(vertices, dtype=float), np.asarray(triangles, dtype=int)
+    if not is_closed(t):
+        t = upward(v, t)
+    cross = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+    area = np.linalg.norm(cross, axis=1)
+    t, cross, area = t[area > 0], cross[area > 0], area[area > 0]
+    if len(t) == 0:
+        raise ValueError("its triangles have no area: not a surface")
+    normals = cross / area[:, None]
+    if not np.any(normals[:, 2] > 1e-6):
+        raise ValueError("no face points up (+z of the part frame): turn it with "
+                         "station.part.pose")
+    return grown_top(v, t, normals, crease_deg)
 
 
 def upward(vertices, triangles):

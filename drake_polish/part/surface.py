@@ -15,8 +15,8 @@ from typing import Optional, Tuple
 import numpy as np
 
 from drake_polish.part.config import PartConfig
-from drake_polish.part.mesh import (SHEET_THICKNESS, read_obj, read_vtk, top_surface,
-                                    upward, vertex_normals)
+from drake_polish.part.mesh import (SHEET_THICKNESS, read_surface_file, read_vtk,
+                                    top_surface, vertex_normals, working_surface)
 
 
 class Surface:
@@ -148,6 +148,11 @@ class MeshSurface(Surface):
             return t, tuple(1.0 if i == corner else 0.0 for i in range(3))
         return best[0], best[1]
 
+    def covers(self, x, y, tolerance: float = 1e-6) -> bool:
+        """Whether a face of the mesh lies under (x, y) (an open mesh has holes)."""
+        _, w = self._locate(x, y)
+        return min(w) >= -tolerance and max(w) <= 1 + tolerance
+
     def height(self, x, y):
         t, w = self._locate(x, y)
         z = self.vertices[self.triangles[t], 2]
@@ -184,16 +189,44 @@ def part_surface(config: PartConfig, half_size: float) -> Optional[Surface]:
         if config.shape != "mesh":
             _SURFACES[key] = AnalyticSurface(config, half_size)
         else:
-            vertices, triangles = _user_top_surface(config)
+            vertices, triangles = _user_top_surface(config, half_size)
             _SURFACES[key] = MeshSurface(vertices, triangles)
     return _SURFACES[key]
 
 
-def _user_top_surface(config: PartConfig):
+def file_to_part(config: PartConfig, points) -> np.ndarray:
+    """A user's mesh file's points in the part frame: scaled, then placed by the pose."""
+    roll, pitch, yaw = np.radians(np.asarray(config.pose.rpy_deg, dtype=float))
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
+                              math.sin(pitch), math.cos(yaw), math.sin(yaw))
+    # Drake's RollPitchYaw: R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    R = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                  [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                  [-sp, cp * sr, cp * cr]])
+    return (config.scale * np.asarray(points, dtype=float)) @ R.T + np.asarray(
+        config.pose.xyz, dtype=float)
+
+
+def user_tetrahedra(config: PartConfig):
+    """(points in the part frame, tetrahedra) of a user's .vtk."""
+    points, tets = read_vtk(config.file)
+    return file_to_part(config, points), tets
+
+
+def _user_top_surface(config: PartConfig, half_size: float):
     if Path(config.file).suffix.lower() == ".vtk":
-        return top_surface(*read_vtk(config.file))
-    vertices, triangles = read_obj(config.file)
-    return vertices, upward(vertices, triangles)
+        vertices, triangles = top_surface(*user_tetrahedra(config))
+    else:
+        vertices, triangles = read_surface_file(config.file)
+        vertices, triangles = working_surface(file_to_part(config, vertices), triangles)
+    lo, hi = vertices[:, :2].min(axis=0), vertices[:, :2].max(axis=0)
+    if np.any(lo < -half_size - 1e-3) or np.any(hi > half_size + 1e-3):
+        raise ValueError(
+            f"its working surface spans x {lo[0]:.3f} to {hi[0]:.3f} m, y {lo[1]:.3f} to "
+            f"{hi[1]:.3f} m in the part frame: larger than (or off) the support's footprint "
+            f"of ±{half_size:g} m (set station.part.scale to the file's units, e.g. 0.001 for "
+            f"millimetres, and station.part.pose to place it)")
+    return vertices, triangles
 
 
 def rest_height(config: PartConfig, half_size: float) -> float:

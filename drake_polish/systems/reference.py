@@ -1,14 +1,20 @@
-"""ReferencePath: the reference pose p_ref of Level 2 (a circle on the plate, or a point)."""
+"""ReferencePath: the reference pose p_ref of Level 2: a circle on the plate, a point, or
+a planned tool path (raster, spiral, boundary, waypoints) given as a ReferenceTrajectory."""
 
 import dataclasses
+import math
 from typing import List, Optional
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_polish.errors import require
+from drake_polish.core.path_timing import SpeedProfile, interpolate_along
+from drake_polish.errors import ConfigError, require
 
-REFERENCE_SHAPES = ("circle", "point")
+# Shapes the reference computes itself, and shapes a planner (drake_polish.toolpath) lays
+# over the part before the run and hands over as a ReferenceTrajectory.
+REFERENCE_SHAPES = ("circle", "point", "raster", "spiral", "boundary", "waypoints")
+PLANNED_SHAPES = ("raster", "spiral", "boundary", "waypoints")
 
 
 @dataclasses.dataclass
@@ -24,10 +30,24 @@ class ReferencePathConfig:
         period: s per revolution.
         lead_in: s over which the reference blends (smoothstep) from the tool's start point
             onto the path, so that it starts where the tool is: with the default centre this
-            is a spiral out to the circle.
+            is a spiral out to the circle. On a planned path, the time over which the
+            speed rises from rest to `speed` (and falls to rest at the end), from the
+            start point along a straight run onto the path's first point.
         clockwise: the direction seen from above.
+        spacing: raster: the distance between passes, measured on the surface (m; the
+            passes are spread evenly between the margins, so no more than this apart);
+            spiral: its pitch; boundary: between loops.
+        angle_deg: raster: the passes' direction about the part's z (deg; 0 = along x).
+        margin: from the part's edge to the tool's centre (m, on the surface); negative
+            lets the tool overhang.
+        speed: along the surface (m/s), on a planned path.
+        loops: boundary: how many loops, `spacing` apart inward from the margin.
+        file: waypoints: a CSV (columns x, y in m) or YAML list of [x, y], in the part
+            frame; a relative name is taken from the scenario file's folder.
     The path's clock starts when Level 1 engages; before that, p_ref is the start pose.
-    z, α, β, γ of p_ref stay at the start pose's values.
+    z, α, β, γ of p_ref stay at the start pose's values. A planned path (raster, spiral,
+    boundary, waypoints) is laid in the part frame (its apex at the origin, the working
+    surface facing +z) on the part's surface, then followed in the base frame's x, y.
     """
     shape: str = "circle"
     center: Optional[List[float]] = None
@@ -35,6 +55,17 @@ class ReferencePathConfig:
     period: float = 10.0
     lead_in: float = 2.0
     clockwise: bool = False
+    spacing: float = 0.03
+    angle_deg: float = 0.0
+    margin: float = 0.03
+    speed: float = 0.02
+    loops: int = 1
+    file: Optional[str] = None
+
+    @property
+    def planned(self) -> bool:
+        """Whether a planner lays the path (drake_polish.toolpath) before the run."""
+        return self.shape in PLANNED_SHAPES
 
     def validate(self):
         require(self.shape in REFERENCE_SHAPES, "shape", self.shape,
@@ -44,8 +75,54 @@ class ReferencePathConfig:
         if self.shape == "circle":
             require(self.radius > 0, "radius", self.radius, "must be > 0 m")
             require(self.period > 0, "period", self.period, "must be > 0 s")
-        require(self.lead_in >= 0, "lead_in", self.lead_in, "must be >= 0 s")
+        require(self.lead_in >= 0 and math.isfinite(self.lead_in), "lead_in", self.lead_in,
+                "must be a finite number >= 0 s")
+        if self.planned:
+            require(0 < self.speed < math.inf, "speed", self.speed,
+                    "must be a finite number > 0 m/s")
+            require(math.isfinite(self.margin), "margin", self.margin, "must be a number (m)")
+            if self.shape in ("raster", "spiral") or (self.shape == "boundary"
+                                                      and self.loops > 1):
+                require(0 < self.spacing < math.inf, "spacing", self.spacing,
+                        "must be a finite number > 0 m")
+            if self.shape == "raster":
+                require(math.isfinite(self.angle_deg), "angle_deg", self.angle_deg,
+                        "must be a number (deg)")
+            if self.shape == "boundary":
+                require(int(self.loops) == self.loops and self.loops >= 1, "loops",
+                        self.loops, "must be a whole number >= 1")
+            if self.shape == "waypoints" and not self.file:
+                raise ConfigError("shape waypoints needs a file (CSV of x, y or a YAML list "
+                                  "of [x, y], in m)", key="file")
         return self
+
+
+@dataclasses.dataclass
+class ReferenceTrajectory:
+    """A planned path as the reference follows it: points along it in the base frame and
+    its clock (plain data: a robot's controller process gets it as it is).
+
+    Attributes:
+        s: arc length along the path on the surface at each point (m, rising from 0).
+        xy: the points' x, y in the arm's base frame (N x 2, m).
+        speed, ramp: the speed along the surface (m/s) and the time its rises and falls
+            take (s): core.path_timing.SpeedProfile.
+        path_start: the arc length where the path proper starts (m): before it, the run
+            from the tool's start point onto the path's first point.
+    """
+    s: np.ndarray
+    xy: np.ndarray
+    speed: float
+    ramp: float
+    path_start: float = 0.0
+
+    @property
+    def profile(self) -> SpeedProfile:
+        return SpeedProfile(float(self.s[-1]), self.speed, self.ramp)
+
+    def xy_at(self, tau: float) -> np.ndarray:
+        """x, y (base frame) tau seconds after engagement."""
+        return interpolate_along(self.s, self.xy, self.profile.arc_length(tau))
 
 
 def path_xy(config: ReferencePathConfig, center, tau: float) -> np.ndarray:
@@ -82,9 +159,16 @@ class ReferencePath(LeafSystem):
     yet), updated every period.
     """
 
-    def __init__(self, config: ReferencePathConfig, start_pose, period: float = 0.02):
+    def __init__(self, config: ReferencePathConfig, start_pose, period: float = 0.02,
+                 trajectory: Optional[ReferenceTrajectory] = None):
+        """trajectory: the planned path of a planned shape (drake_polish.toolpath)."""
         super().__init__()
         self._config = config.validate()
+        if config.planned and trajectory is None:
+            raise ConfigError(f"shape {config.shape} needs a planned path (a "
+                              f"ReferenceTrajectory; drake_polish.toolpath plans it)",
+                              key="shape", value=config.shape)
+        self._trajectory = trajectory if config.planned else None
         self._start = np.asarray(start_pose, dtype=float)
         self._center = (self._start[:2] if config.center is None
                         else np.asarray(config.center, dtype=float))
@@ -96,6 +180,10 @@ class ReferencePath(LeafSystem):
     @property
     def center(self):
         return self._center
+
+    @property
+    def trajectory(self) -> Optional[ReferenceTrajectory]:
+        return self._trajectory
 
     @property
     def start_pose(self):
@@ -111,7 +199,10 @@ class ReferencePath(LeafSystem):
     def _calc_pose_ref(self, context, output):
         t_engaged = self._engaged_time(context)
         tau = -1.0 if np.isnan(t_engaged) else context.get_time() - t_engaged
-        xy = reference_xy(self._config, self._center, tau, self._start[:2])
+        if self._trajectory is not None:
+            xy = self._start[:2] if tau <= 0 else self._trajectory.xy_at(tau)
+        else:
+            xy = reference_xy(self._config, self._center, tau, self._start[:2])
         output.SetFromVector(np.concatenate([xy, self._start[2:]]))
 
     def _update(self, context, discrete_state):

@@ -1,0 +1,28 @@
+# A whole-part raster on the flat plate (the plate on the table throughout): passes along
+# the part's x, at most 30 mm apart (the 43 mm face overlaps itself by 13 mm or more),
+# 30 mm in from the edges, at 20 mm/s along the surface, joined by half turns in contact;
+# the first pass starts at the corner nearest the tool's start (the run onto it is in
+# contact too). Discrete ASG as in comparison_asg.yaml.
+kind: polishing
+name: raster_flat
+description: >-
+  A raster over the flat plate: spacing 30 mm, margin 30 mm, 20 mm/s; discrete ASG (M5 on
+  each weight, mu = 0.02, relaxed to two samples).
+seed: 1
+duration: 250
+controller:
+  switching_gain:
+    law: M5
+    adapt: weights
+    mu: 0.02
+    relax_samples: 2
+    u_plus: 0.84
+    weights: [0.01, 1.0, 1.0]
+  level2:
+    tracked_axes: [x, y, gamma]
+reference:
+  shape: raster
+  spacing: 0.03
+  angle_deg: 0.0
+  margin: 0.03
+  speed: 0.02

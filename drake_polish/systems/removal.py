@@ -1,0 +1,260 @@
+"""RemovalAccumulator: material removal by Preston's law from Drake's contact pressure field.
+
+At every sample (ProcessConfig.sample_period), the hydroelastic contact surface between the
+tool's face and the part (SceneGraph's query, a geometry computation: no contact solve) gives
+per face its polygon, normal and pressure p (the elastic pressure field at the face's
+centroid). The sliding velocity at a point c of a face is the tool's velocity there against
+the part's (both bodies' spatial velocities), plus the pad's own kinematic motion (rotary or
+orbital; the friction torque a spinning pad would put on the wrist is not modelled), less
+its component along the face normal. Preston's law then removes k_p·p·|v_t| of depth per
+second there; core.preston deposits it on the part's grid, over the cells each face
+covers. The patch found at a sample is carried over the sample period.
+
+Input ports: query_object (SceneGraph's), body_poses, body_spatial_velocities (the plant's).
+Output port: removal_rate (2: the volume removed per second, m³/s, and the pressure field's
+normal force, N) at the last sample.
+State: the volume removed per grid cell (m³, row-major [ny, nx]), then the totals: volume
+deposited, Σ k_p·p·A·|v_t(centroid)|·dt over the faces, ∫ F_n dt, the time in contact (s).
+The map is read from the context after a run (`volumes`, `totals`).
+"""
+
+import dataclasses
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import HydroelasticContactRepresentation, QueryObject
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from drake_polish.core.preston import (TOOL_MOTIONS, deposit, pad_velocity, sample_points,
+                                       subdivisions)
+from drake_polish.errors import ConfigError, prefixed, require
+
+TOTALS = ("volume_m3", "face_volume_m3", "force_time_Ns", "contact_time_s")
+
+
+@dataclasses.dataclass
+class ToolMotionConfig:
+    """The pad's own motion, added kinematically to the tool's (not simulated).
+
+    Attributes:
+        kind: "none", "rotary" (spinning about the tool axis) or "orbital" (the whole pad on
+            a circle of radius `eccentricity`, as a random-orbit sander's pad, its spin left
+            out).
+        rpm: revolutions (or orbits) per minute (>= 0).
+        eccentricity: the orbit's radius (m), orbital only.
+    """
+    kind: str = "none"
+    rpm: float = 0.0
+    eccentricity: float = 0.0025
+
+    def validate(self):
+        require(self.kind in TOOL_MOTIONS, "kind", self.kind,
+                f"is not a tool motion (choose one of {', '.join(TOOL_MOTIONS)})")
+        require(0 <= self.rpm < math.inf, "rpm", self.rpm, "must be a finite number >= 0")
+        require(0 <= self.eccentricity < 0.02, "eccentricity", self.eccentricity,
+                "must lie in [0, 0.02) m")
+        return self
+
+
+@dataclasses.dataclass
+class ProcessConfig:
+    """What the surface gets (a scenario's `process:`): material removal by Preston's law.
+
+    Attributes:
+        preston_coefficient: k_p (m²/N): 1.362e-9 is the value mr_sim's sanding example uses
+            for a 3.5-inch orbital sander at 15 N (mr_sim, github.com/CameronDevine/mr_sim);
+            fused silica polished with ceria on pitch is about 1.6e-12 (LLNL). It is not a
+            property of polycarbonate: a coefficient is calibrated per pad, abrasive and
+            material, by a spot or single-stroke test (depth / (p·v·t)).
+        grid: the removal map's cell (m, part frame x, y); at most the tool's width.
+        region_margin: the region the figures are taken over, from the part's edge (m);
+            None: a planned path's target region (the part inside its margin less half the
+            tool's width), else the whole part.
+        sample_period: how often the contact patch is sampled (s), carried in between: a
+            whole multiple of the plant step; None = the control period (the convergence
+            check in docs/removal.md chose it).
+        tool_motion: the pad's own motion (ToolMotionConfig).
+    """
+    preston_coefficient: float = 1.362e-9
+    grid: float = 0.002
+    region_margin: Optional[float] = None
+    sample_period: Optional[float] = None
+    tool_motion: ToolMotionConfig = dataclasses.field(default_factory=ToolMotionConfig)
+
+    def validate(self, tool_side: float = 0.043):
+        require(0 <= self.preston_coefficient < math.inf, "preston_coefficient",
+                self.preston_coefficient, "must be a finite number >= 0 (m²/N)")
+        require(0 < self.grid <= tool_side, "grid", self.grid,
+                f"must lie in (0, {tool_side:g}] m (no coarser than the tool's {tool_side:g} m "
+                f"face)")
+        if self.region_margin is not None:
+            require(math.isfinite(self.region_margin) and self.region_margin >= 0,
+                    "region_margin", self.region_margin, "must be a finite number >= 0 m")
+        if self.sample_period is not None:
+            require(0 < self.sample_period < math.inf, "sample_period", self.sample_period,
+                    "must be a finite number > 0 s")
+        with prefixed("tool_motion"):
+            self.tool_motion.validate()
+        return self
+
+
+@dataclasses.dataclass
+class RemovalGrid:
+    """The map's cells over the part frame: corner (x0, y0), cell side, counts, and each
+    cell's area on the surface (m², the part's x, y cell over the surface's n_z there)."""
+    x0: float
+    y0: float
+    cell: float
+    nx: int
+    ny: int
+    surface_area: np.ndarray
+
+    @property
+    def x_m(self) -> np.ndarray:
+        return self.x0 + (np.arange(self.nx) + 0.5) * self.cell
+
+    @property
+    def y_m(self) -> np.ndarray:
+        return self.y0 + (np.arange(self.ny) + 0.5) * self.cell
+
+
+def removal_grid(bounds, cell: float, surface=None) -> RemovalGrid:
+    """Cells of side `cell` over the rectangle bounds (x0, x1, y0, y1) of the part frame."""
+    x0, x1, y0, y1 = bounds
+    nx, ny = (max(1, int(math.ceil((b - a) / cell - 1e-9))) for a, b in ((x0, x1), (y0, y1)))
+    area = np.full((ny, nx), cell * cell)
+    if surface is not None:
+        xs, ys = x0 + (np.arange(nx) + 0.5) * cell, y0 + (np.arange(ny) + 0.5) * cell
+        nz = np.array([[surface.normal(*surface.clamp(x, y))[2] for x in xs] for y in ys])
+        area = area / nz
+    return RemovalGrid(float(x0), float(y0), float(cell), nx, ny, area)
+
+
+class RemovalAccumulator(LeafSystem):
+    """Accumulates the removal map (see the module docstring)."""
+
+    def __init__(self, plant, tool_body, part_body, tcp_frame, grid: RemovalGrid,
+                 config: ProcessConfig, sample_period: float):
+        super().__init__()
+        self._config = config.validate()
+        if not sample_period > 0:
+            raise ConfigError("must be > 0 s", key="sample_period", value=sample_period)
+        self._grid = grid
+        self._k = float(config.preston_coefficient)
+        self._motion = config.tool_motion
+        self._tool_index, self._part_index = tool_body.index(), part_body.index()
+        self._X_ToolTcp = tcp_frame.GetFixedPoseInBodyFrame()
+        self._tool_ids = set(plant.GetCollisionGeometriesForBody(tool_body))
+        self._part_ids = set(plant.GetCollisionGeometriesForBody(part_body))
+        self._dt = float(sample_period)
+        self._query = self.DeclareAbstractInputPort("query_object",
+                                                    AbstractValue.Make(QueryObject()))
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
+        size = grid.nx * grid.ny
+        self._state = self.DeclareDiscreteState(np.zeros(size + len(TOTALS) + 2))
+        self._size = size
+        self.DeclarePeriodicDiscreteUpdateEvent(sample_period, 0.0, self._update)
+        self.DeclareVectorOutputPort("removal_rate", 2, self._calc_rate, {self.xd_ticket()})
+
+    @property
+    def grid(self) -> RemovalGrid:
+        return self._grid
+
+    def volumes(self, context) -> np.ndarray:
+        """The volume removed per cell so far (m³, [ny, nx])."""
+        x = context.get_discrete_state(self._state).get_value()
+        return x[:self._size].reshape(self._grid.ny, self._grid.nx).copy()
+
+    def totals(self, context) -> dict:
+        x = context.get_discrete_state(self._state).get_value()
+        return dict(zip(TOTALS, (float(v) for v in x[self._size:self._size + len(TOTALS)])))
+
+    def _calc_rate(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._state).get_value()[-2:])
+
+    def _patch(self, context) -> Optional[Tuple]:
+        """(triangles [t, 3, 3] world, pressure per triangle, normal per triangle, face of each
+        triangle, areas and pressures and centroids and normals per face) of the tool-part
+        contact surface, or None without contact."""
+        query = self._query.Eval(context)
+        surfaces, _ = query.ComputeContactSurfacesWithFallback(
+            HydroelasticContactRepresentation.kPolygon)
+        for surface in surfaces:
+            ids = {surface.id_M(), surface.id_N()}
+            if ids & self._tool_ids and ids & self._part_ids:
+                return _faces(surface)
+        return None
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._state).get_value().copy()
+        patch = self._patch(context)
+        if patch is None:
+            x[-2:] = 0.0
+            discrete_state.set_value(self._state, x)
+            return EventStatus.Succeeded()
+        triangles, tri_face, centroids, normals, areas, pressures = patch
+        poses = self._poses.Eval(context)
+        velocities = self._velocities.Eval(context)
+        X_WP = poses[self._part_index]
+        X_WT = poses[self._tool_index] @ self._X_ToolTcp
+        flat, shares, owner = sample_points(triangles, subdivisions(triangles, self._grid.cell))
+        face_of_point = tri_face[owner]
+        v_t = self._sliding(flat, normals[face_of_point], poses, velocities, X_WT,
+                            context.get_time())
+        amounts = (self._k * self._dt) * pressures[face_of_point] * np.linalg.norm(v_t, axis=1) \
+            * shares
+        xy = X_WP.inverse().multiply(flat.T).T[:, :2]
+        volume = x[:self._size].reshape(self._grid.ny, self._grid.nx)
+        deposit(volume, self._grid.x0, self._grid.y0, self._grid.cell, xy, amounts)
+        # The faces' own sum, evaluated at their centroids: what the deposit must conserve
+        # for a patch whose sliding speed is uniform.
+        v_c = self._sliding(centroids, normals, poses, velocities, X_WT, context.get_time())
+        face_volume = self._k * float(np.sum(pressures * areas * np.linalg.norm(v_c, axis=1)))
+        force = float(np.sum(pressures * areas))
+        totals = x[self._size:self._size + len(TOTALS)]
+        totals += [amounts.sum(), face_volume * self._dt, force * self._dt, self._dt]
+        x[-2:] = [amounts.sum() / self._dt, force]
+        discrete_state.set_value(self._state, x)
+        return EventStatus.Succeeded()
+
+    def _sliding(self, points_W, normals_W, poses, velocities, X_WT, t):
+        """The sliding velocity at points (world) against the part, normal component removed."""
+        V_tool, V_part = velocities[self._tool_index], velocities[self._part_index]
+        p_tool, p_part = poses[self._tool_index].translation(), poses[self._part_index].translation()
+        v = (V_tool.translational() + np.cross(V_tool.rotational(), points_W - p_tool)
+             - V_part.translational() - np.cross(V_part.rotational(), points_W - p_part))
+        if self._motion.kind != "none" and self._motion.rpm > 0:
+            R_WT = X_WT.rotation().matrix()
+            r_T = (points_W - X_WT.translation()) @ R_WT
+            v = v + pad_velocity(self._motion.kind, self._motion.rpm,
+                                 self._motion.eccentricity, t, r_T) @ R_WT.T
+        return v - np.sum(v * normals_W, axis=1, keepdims=True) * normals_W
+
+
+def _faces(surface):
+    """The polygon faces of a contact surface, fanned into triangles (world frame)."""
+    mesh = surface.poly_mesh_W()
+    field = surface.poly_e_MN()
+    vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+    triangles, tri_face = [], []
+    count = surface.num_faces()
+    centroids, normals = np.empty((count, 3)), np.empty((count, 3))
+    areas, pressures = np.empty(count), np.empty(count)
+    for f in range(count):
+        polygon = mesh.element(f)
+        corners = [polygon.vertex(k) for k in range(polygon.num_vertices())]
+        for k in range(1, len(corners) - 1):
+            triangles.append(vertices[[corners[0], corners[k], corners[k + 1]]])
+            tri_face.append(f)
+        c = surface.centroid(f)
+        centroids[f], normals[f] = c, surface.face_normal(f)
+        areas[f], pressures[f] = surface.area(f), field.EvaluateCartesian(f, c)
+    return (np.array(triangles), np.array(tri_face, dtype=int), centroids, normals, areas,
+            pressures)

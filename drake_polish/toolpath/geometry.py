@@ -1,0 +1,146 @@
+"""Plane geometry of tool paths: polylines in the part's x, y with their corners rounded
+(so that the tool's velocity stays continuous), densified, and lifted onto the surface."""
+
+import math
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+# Points along a path (m): dense enough that the reference's straight interpolation between
+# them is within a micrometre of a 15 mm turn's arc.
+STEP = 0.001
+
+
+class FlatSurface:
+    """The flat plate's top face as a Surface (z = 0, normal +z) over a square footprint."""
+
+    def __init__(self, half_size: float):
+        self.bounds = (-half_size, half_size, -half_size, half_size)
+
+    def height(self, x, y):
+        return 0.0
+
+    def normal(self, x, y):
+        return (0.0, 0.0, 1.0)
+
+    def clamp(self, x, y):
+        x0, x1, y0, y1 = self.bounds
+        return min(max(x, x0), x1), min(max(y, y0), y1)
+
+
+def rounded(vertices: Sequence[Sequence[float]], radius,
+            marks: Sequence[int] = ()) -> Tuple[np.ndarray, List[int]]:
+    """The polyline through `vertices` (x, y) with every interior corner rounded by a
+    circular arc of at most `radius` (one value, or one per vertex; less where the segments
+    beside it are short: the tangent points never pass a segment's middle), densified to
+    STEP. Returns the points and the index, in them, of each vertex listed in `marks` (its
+    tangent point on the way in, or the vertex itself at the ends)."""
+    radii = list(np.broadcast_to(np.asarray(radius, dtype=float), (len(vertices),)))
+    v = [np.asarray(p, dtype=float) for p in vertices]
+    # Drop repeated vertices: a zero-length segment has no direction.
+    keep = [0] + [i for i in range(1, len(v)) if np.linalg.norm(v[i] - v[i - 1]) > 1e-9]
+    index_of = {i: keep.index(max(k for k in keep if k <= i)) for i in range(len(v))}
+    v = [v[i] for i in keep]
+    radii = [radii[i] for i in keep]
+    marks = [index_of[m] for m in marks]
+    if len(v) == 1:
+        return np.array([v[0]]), [0 for _ in marks]
+    points, mark_index = [v[0]], {0: 0}
+    start = v[0]
+    for i in range(1, len(v) - 1):
+        a, b, c = v[i - 1], v[i], v[i + 1]
+        d_in, d_out = b - a, c - b
+        l_in, l_out = np.linalg.norm(d_in), np.linalg.norm(d_out)
+        u_in, u_out = d_in / l_in, d_out / l_out
+        turn = math.acos(max(-1.0, min(1.0, float(u_in @ u_out))))
+        if turn < 1e-6:
+            points += _line(start, b)[1:]
+            mark_index[i] = len(points) - 1
+            start = b
+            continue
+        # The tangent length t = r·tan(turn/2) within half of each segment beside it.
+        t = min(radii[i] * math.tan(turn / 2), 0.5 * l_in, 0.5 * l_out)
+        if turn > math.pi - 1e-6:  # a reversal: no arc turns it; go to the vertex and back
+            points += _line(start, b)[1:]
+            mark_index[i] = len(points) - 1
+            start = b
+            continue
+        r = t / math.tan(turn / 2)
+        p_in, p_out = b - t * u_in, b + t * u_out
+        points += _line(start, p_in)[1:]
+        mark_index[i] = len(points) - 1
+        points += _arc(p_in, p_out, u_in, r)[1:]
+        start = p_out
+    points += _line(start, v[-1])[1:]
+    mark_index[len(v) - 1] = len(points) - 1
+    return np.array(points), [mark_index[m] for m in marks]
+
+
+def _line(a, b) -> List[np.ndarray]:
+    n = max(1, int(math.ceil(np.linalg.norm(b - a) / STEP)))
+    return [a + (b - a) * k / n for k in range(n + 1)]
+
+
+def _arc(p_in, p_out, u_in, r) -> List[np.ndarray]:
+    """The arc of radius r tangent to u_in at p_in, ending at p_out."""
+    left = np.array([-u_in[1], u_in[0]])
+    side = 1.0 if float(left @ (p_out - p_in)) > 0 else -1.0
+    centre = p_in + side * r * left
+    a0 = math.atan2(*(p_in - centre)[::-1])
+    a1 = math.atan2(*(p_out - centre)[::-1])
+    sweep = (a1 - a0) % (2 * math.pi) if side > 0 else -((a0 - a1) % (2 * math.pi))
+    n = max(2, int(math.ceil(abs(sweep) * r / STEP)))
+    return [centre + r * np.array([math.cos(a0 + sweep * k / n), math.sin(a0 + sweep * k / n)])
+            for k in range(n + 1)]
+
+
+def smoothed(points: np.ndarray, width: float) -> np.ndarray:
+    """A moving average along the path over `width` (m) of arc length (ends kept): rounds
+    the corners of a densely sampled path (Noether's moving-average smoothing)."""
+    if width <= 0 or len(points) < 3:
+        return points
+    s = arc_length(points)
+    out = points.copy()
+    half = 0.5 * width
+    lo = np.searchsorted(s, s - half, side="left")
+    hi = np.searchsorted(s, s + half, side="right")
+    cumulative = np.vstack([np.zeros((1, points.shape[1])), np.cumsum(points, axis=0)])
+    for k in range(1, len(points) - 1):
+        a, b = lo[k], hi[k]
+        # A symmetric window (the ends pull it in): no drift of the path along itself.
+        span = min(k - a, b - 1 - k)
+        a, b = k - span, k + span + 1
+        out[k] = (cumulative[b] - cumulative[a]) / (b - a)
+    return out
+
+
+def lifted(points_xy: np.ndarray, surface) -> np.ndarray:
+    """The points (x, y) on the surface: (x, y, f(x, y)) in the part frame."""
+    return np.array([(x, y, surface.height(*surface.clamp(x, y))) for x, y in points_xy])
+
+
+def arc_length(points: np.ndarray) -> np.ndarray:
+    """Cumulative length along a polyline (m), from 0."""
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def resample(points: np.ndarray, step: float = STEP) -> np.ndarray:
+    """The polyline at (close to) uniform spacing `step` along its length."""
+    s = arc_length(points)
+    if s[-1] <= 0:
+        return points[:1]
+    n = max(1, int(math.ceil(s[-1] / step)))
+    targets = np.linspace(0.0, s[-1], n + 1)
+    return np.column_stack([np.interp(targets, s, points[:, k]) for k in range(points.shape[1])])
+
+
+def inside(points_xy: np.ndarray, bounds, tolerance: float = 1e-9) -> np.ndarray:
+    x0, x1, y0, y1 = bounds
+    return ((points_xy[:, 0] >= x0 - tolerance) & (points_xy[:, 0] <= x1 + tolerance)
+            & (points_xy[:, 1] >= y0 - tolerance) & (points_xy[:, 1] <= y1 + tolerance))
+
+
+def first_outside(points_xy: np.ndarray, bounds) -> Optional[int]:
+    out = np.flatnonzero(~inside(points_xy, bounds))
+    return int(out[0]) if out.size else None
