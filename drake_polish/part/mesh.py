@@ -35,13 +35,22 @@ def vertex_normals(vertices, triangles) -> np.ndarray:
     return normals
 
 
-def grid_surface(surface, resolution: float):
+def grid_surface(surface, resolution: float, edge_band: float = 0.0):
     """(vertices, triangles) of a structured grid over the surface's footprint, with
-    counter-clockwise triangles seen from +z."""
+    counter-clockwise triangles seen from +z; with an edge_band, one more line of vertices
+    that far inside each edge (where the grid's own line is farther in).
+
+    Why the band: Drake's pressure at a shell vertex is E·d/d_max, d its distance to the
+    mesh's boundary, so the pressure falls to 0 at the part's side walls across the last
+    row of cells. The flat plate's compliant box falls off over half its depth; a line at
+    depth/2 from the edge gives a generated shell the same band, not a whole (coarse) cell:
+    with 24 mm cells a tool 8.5 mm from a saddle's edge tilted 15° off the surface."""
     x0, x1, y0, y1 = surface.bounds
     nx = max(2, int(math.ceil((x1 - x0) / resolution))) + 1
     ny = max(2, int(math.ceil((y1 - y0) / resolution))) + 1
-    xs, ys = np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
+    xs = _with_band(np.linspace(x0, x1, nx), edge_band)
+    ys = _with_band(np.linspace(y0, y1, ny), edge_band)
+    nx, ny = len(xs), len(ys)
     vertices = np.array([(x, y, surface.height(x, y)) for y in ys for x in xs])
     triangles = []
     for j in range(ny - 1):
@@ -50,6 +59,15 @@ def grid_surface(surface, resolution: float):
             c, d = a + nx, b + nx
             triangles += [(a, b, d), (a, d, c)]
     return vertices, np.array(triangles)
+
+
+def _with_band(lines: np.ndarray, band: float) -> np.ndarray:
+    """The grid lines with one added `band` inside each end, where the next line is farther."""
+    if band <= 0 or len(lines) < 2:
+        return lines
+    extra = [v for v, inner in ((lines[0] + band, lines[1]), (lines[-1] - band, lines[-2]))
+             if abs(inner - lines[0 if v < lines[len(lines) // 2] else -1]) > band + 1e-9]
+    return np.unique(np.concatenate([lines, extra]))
 
 
 def shell_tetrahedra(vertices, triangles, normals, depth: float):

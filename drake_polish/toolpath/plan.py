@@ -187,7 +187,12 @@ def check_reach(plan: PlannedPath, q_initial, reference: ReferencePathConfig):
     for count, i in enumerate(samples, start=1):
         x, y, z = plan.points[i]
         n_P = np.array(plan.surface.normal(*plan.surface.clamp(x, y)))
-        solution = solve_tool_pose(q, R @ plan.points[i] + p, -(R @ n_P))
+        target, axis = R @ plan.points[i] + p, -(R @ n_P)
+        # From the last solution, then (a local solver can stall on the way) from the
+        # start's joint angles: a point is unreachable only if neither finds one.
+        solution = solve_tool_pose(q, target, axis)
+        if solution is None:
+            solution = solve_tool_pose(q_initial, target, axis)
         if solution is None:
             key = "file" if reference.shape == "waypoints" else "margin"
             raise ConfigError(

@@ -1,0 +1,197 @@
+"""Material removal by Preston's law (core.preston, systems.removal): the grid conserves what
+the pressure field removes, a spinning pad removes in proportion to the radius, a symmetric
+stroke leaves a symmetric profile, a finer grid the same volume; bad input is refused."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_polish.cli import main
+from drake_polish.core.preston import deposit, lattice, pad_velocity, sample_points, uniformity
+
+STROKE = """kind: polishing
+name: stroke
+seed: 1
+duration: {duration}
+controller:
+  switching_gain: {{law: M5, adapt: weights, mu: 0.02, relax_samples: 2, u_plus: 0.84,
+                   weights: [0.01, 1.0, 1.0]}}
+  level2: {{tracked_axes: [x, y, gamma]}}
+reference: {reference}
+process: {process}
+"""
+
+
+def _run(tmp_path, name, reference, process, duration):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(STROKE.format(duration=duration, reference=reference, process=process))
+    out = tmp_path / name
+    assert main(["run", str(path), "--out", str(out), "--no-recording"]) == 0
+    log = dict(np.load(out / "log.npz"))
+    return json.loads((out / "metrics.json").read_text()), dict(np.load(out / "removal.npz")), log
+
+
+@pytest.fixture(scope="module")
+def stroke(tmp_path_factory):
+    """A straight stroke of 100 mm along x at y = 0 on the flat plate, at 20 mm/s."""
+    tmp = tmp_path_factory.mktemp("stroke")
+    (tmp / "line.csv").write_text("x, y\n-0.05, 0.0\n0.05, 0.0\n")
+    return _run(tmp, "stroke", f"{{shape: waypoints, file: {tmp / 'line.csv'}, speed: 0.02}}",
+                "{preston_coefficient: 1.0e-9, grid: 0.002}", 16.0)
+
+
+def test_the_lattice_shares_a_triangle_equally():
+    for n in (1, 2, 5):
+        w = lattice(n)
+        assert w.shape == (n * n, 3) and np.allclose(w.sum(axis=1), 1.0)
+        assert np.allclose(w.mean(axis=0), 1 / 3)  # the points' centroid is the triangle's
+    triangle = np.array([[[0, 0, 0], [0.01, 0, 0], [0, 0.02, 0]]], dtype=float)
+    points, shares, owner = sample_points(triangle, np.array([4]))
+    assert shares.sum() == pytest.approx(1e-4) and set(owner) == {0} and len(points) == 16
+
+
+def test_the_deposit_keeps_every_amount_even_past_the_edge():
+    volume = np.zeros((5, 4))
+    xy = np.array([[0.0005, 0.0005], [0.0035, 0.0045], [-1.0, 0.002], [0.01, 9.0]])
+    deposit(volume, 0.0, 0.0, 0.001, xy, np.array([1.0, 2.0, 3.0, 4.0]))
+    assert volume.sum() == 10.0 and volume[0, 0] == 1.0 and volume[4, 3] == 2.0 + 4.0
+
+
+def test_pad_velocity_rotary_and_orbital():
+    r = np.array([[0.01, 0.0, 0.0], [0.0, 0.02, 0.0]])
+    v = pad_velocity("rotary", 60.0, 0.0, 0.0, r)  # 1 rev/s: ω = 2π
+    assert np.allclose(v, [[0, 2 * np.pi * 0.01, 0], [-2 * np.pi * 0.02, 0, 0]])
+    v = pad_velocity("orbital", 60.0, 0.005, 0.25, r)
+    assert np.allclose(v, [[-2 * np.pi * 0.005, 0, 0]] * 2)
+    assert not pad_velocity("none", 600.0, 0.005, 1.0, r).any()
+
+
+def test_uniformity_figures():
+    depth = np.array([[1.0, 1.0], [1.0, 3.0]]) * 1e-6
+    figures = uniformity(depth, np.ones((2, 2), dtype=bool))
+    assert figures["mean_depth_um"] == pytest.approx(1.5) and figures["pv_um"] == pytest.approx(2)
+    assert figures["uniformity_rms_pct"] == pytest.approx(100 * np.std([1, 1, 1, 3]) / 1.5)
+    assert figures["coverage_pct"] == 100.0
+
+
+def test_the_grid_conserves_what_the_pressure_field_removes(stroke):
+    """A straight stroke without pad motion: the map's volume is k_p ∫ Σ p·A·|v_t| dt over
+    the contact surface's faces within 1 %, and ≈ k_p ∫ F_n·|v| dt (F_n the pressure field's
+    normal force, v the tool's speed over the part) within 1 %."""
+    metrics, removal, log = stroke
+    figures = metrics["removal"]
+    assert figures["volume_mm3"] > 0
+    assert figures["volume_mm3"] == pytest.approx(figures["face_volume_mm3"], rel=0.01)
+    assert removal["depth_m"].sum() > 0
+    # Σ volume per cell = the map's volume (depth x the cells' surface area: flat, cell²).
+    assert float(removal["depth_m"].sum()) * 0.002 ** 2 * 1e9 == pytest.approx(
+        figures["volume_mm3"], rel=1e-9)
+    from drake_polish.systems.ground_truth import GroundTruthView
+    truth = GroundTruthView(log["truth"])
+    xy = np.array([truth.tcp_in_plate_x, truth.tcp_in_plate_y])
+    t = log["time"]
+    speed = np.linalg.norm(np.gradient(xy, t, axis=1), axis=0)
+    force = log["removal_rate"][1]
+    dt = np.diff(t, prepend=t[0])
+    assert 1e-9 * np.sum(force * speed * dt) * 1e9 == pytest.approx(figures["volume_mm3"],
+                                                                   rel=0.01)
+
+
+def test_a_symmetric_stroke_leaves_a_symmetric_profile():
+    """The deposit itself: a square patch of uniform pressure, fanned into triangles
+    symmetric about y = 0, slid along x over the grid: the profile across is symmetric (the
+    grid creates no asymmetry), its width the patch's."""
+    from drake_polish.core.preston import subdivisions
+    half = 0.0215
+    corners = np.array([[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0]])
+    fan = np.array([[corners[0], corners[1], corners[2]], [corners[0], corners[2], corners[3]]])
+    mirrored = fan.copy()
+    mirrored[..., 1] *= -1  # the same patch reflected: together symmetric about y = 0
+    triangles = np.concatenate([fan, mirrored[:, [0, 2, 1]]])
+    volume = np.zeros((200, 200))
+    for x in np.arange(-0.05, 0.05, 0.0004):
+        points, shares, _ = sample_points(triangles + [x, 0.0, 0.0],
+                                          subdivisions(triangles, 0.002))
+        deposit(volume, -0.2, -0.2, 0.002, points[:, :2], shares)
+    y = -0.2 + (np.arange(200) + 0.5) * 0.002
+    profile = volume[:, 80:120].mean(axis=1)
+    assert np.allclose(profile, profile[::-1], rtol=1e-9, atol=1e-15)
+    wide = y[profile > 0.5 * profile.max()]
+    assert wide.max() - wide.min() == pytest.approx(0.043, abs=0.0021)
+
+
+def test_the_simulated_strokes_profile_spans_the_face(stroke):
+    """The simulated stroke's profile across: as wide as the face; its slope across is the
+    face's residual tilt (0.2° about x under the torque constraints' switching, ±7 % of the
+    depth here: docs/removal.md), not the grid's."""
+    _, removal, _ = stroke
+    depth, x, y = removal["depth_m"], removal["x_m"], removal["y_m"]
+    profile = depth[:, (x > -0.03) & (x < 0.03)].mean(axis=1)
+    wide = y[profile > 0.5 * profile.max()]
+    assert wide.max() - wide.min() == pytest.approx(0.043, abs=0.0045)
+    inside = np.abs(y) < 0.019
+    assert profile[inside].min() > 0.75 * profile[inside].max()
+
+
+def test_halving_the_grid_keeps_the_volume(stroke, tmp_path):
+    metrics, _, _ = stroke
+    (tmp_path / "line.csv").write_text("x, y\n-0.05, 0.0\n0.05, 0.0\n")
+    fine, removal, _ = _run(tmp_path, "fine", f"{{shape: waypoints, file: "
+                            f"{tmp_path / 'line.csv'}, speed: 0.02}}",
+                            "{preston_coefficient: 1.0e-9, grid: 0.001}", 16.0)
+    assert removal["depth_m"].shape == (400, 400)
+    assert fine["removal"]["volume_mm3"] == pytest.approx(metrics["removal"]["volume_mm3"],
+                                                          rel=0.01)
+
+
+def test_a_rotary_pad_at_rest_removes_in_proportion_to_the_radius(tmp_path):
+    """The tool pressed at a point with the pad spinning at 600 rpm: the sliding speed is ω·r,
+    the pressure uniform under the level face, so the depth grows linearly with the radius
+    from the axis (within 2 %, over 4-18 mm, inside the face's inscribed circle)."""
+    metrics, removal, log = _run(
+        tmp_path, "rotary", "{shape: point}",
+        "{preston_coefficient: 1.0e-9, grid: 0.001, tool_motion: {kind: rotary, rpm: 600}}", 6.0)
+    from drake_polish.systems.ground_truth import GroundTruthView
+    truth = GroundTruthView(log["truth"])
+    engaged = log["engaged"][0] > 0
+    centre = np.array([np.median(np.asarray(truth.tcp_in_plate_x)[engaged]),
+                       np.median(np.asarray(truth.tcp_in_plate_y)[engaged])])
+    X, Y = np.meshgrid(removal["x_m"], removal["y_m"])
+    r = np.hypot(X - centre[0], Y - centre[1])
+    edges = np.arange(0.004, 0.0181, 0.002)
+    radii, depths = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        ring = (r >= a) & (r < b)
+        radii.append(float(r[ring].mean()))
+        depths.append(float(removal["depth_m"][ring].mean()))
+    radii, depths = np.array(radii), np.array(depths)
+    slope = float(radii @ depths / (radii @ radii))  # depth = slope·r, through the axis
+    assert np.max(np.abs(depths - slope * radii) / (slope * radii)) < 0.02
+
+
+BAD = {
+    "negative_coefficient": ("{preston_coefficient: -1.0e-9}",
+                             "process.preston_coefficient: -1e-09 must be a finite number >= 0"),
+    "zero_grid": ("{grid: 0.0}", "process.grid: 0.0 must lie in (0, 0.043] m"),
+    "coarse_grid": ("{grid: 0.05}", "process.grid: 0.05 must lie in (0, 0.043] m"),
+    "negative_rpm": ("{tool_motion: {kind: rotary, rpm: -10}}",
+                     "process.tool_motion.rpm: -10.0 must be a finite number >= 0"),
+    "unknown_motion": ("{tool_motion: {kind: belt}}",
+                       "process.tool_motion.kind: 'belt' is not a tool motion"),
+    "sample_period": ("{sample_period: 0.003}",
+                      "process.sample_period: 0.003 is not a whole multiple of the plant step"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_process_input_gets_one_line_exit_2_and_nothing_written(case, tmp_path, capsys):
+    text, expected = BAD[case]
+    path = tmp_path / f"{case}.yaml"
+    path.write_text(f"process: {text}\n")
+    status = main(["run", str(path), "--out", str(tmp_path / "out"), "--duration", "0.1",
+                   "--no-recording"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1, err
+    assert expected in err[0], err[0]
+    assert list(tmp_path.iterdir()) == [path]
