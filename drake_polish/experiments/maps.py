@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 
 from drake_polish.errors import UsageError
 from drake_polish.experiments.sweep_spec import MapSpec, axes_from_resolved, map_spec
-from drake_polish.experiments.sweep_tables import FINISHED as _FINISHED
+from drake_polish.experiments.sweep_tables import FINISHED as _FINISHED, axis_label
 
 
 def read_rows(path: Path, text_columns: Sequence[str] = ()) -> List[dict]:
@@ -186,7 +186,11 @@ def plot_disturbance(spec, rows, law_axes, amplitudes, path: Path, title: str):
     fig = Figure(figsize=(8, 7), constrained_layout=True)
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1, sharex=True)
-    for law, members in _groups(rows, law_axes).items():
+    groups = _groups(rows, law_axes)
+    # Several runs at a value are the seeds; with one, there is no band and no worst seed.
+    seeded = any(sum(_label(r.get(spec.axis)) == a for r in members) > 1
+                 for members in groups.values() for a in amplitudes)
+    for law, members in groups.items():
         for ax, metric, reduce in ((top, "force_rms_error_N", _mean),
                                    (bottom, "force_max_abs_error_N", _worst)):
             means, lows, highs, lost = [], [], [], []
@@ -200,21 +204,23 @@ def plot_disturbance(spec, rows, law_axes, amplitudes, path: Path, title: str):
                 if any(not _held(r) for r in runs):
                     lost.append((x, means[-1]))
             line, = ax.plot(xs, means, marker="o", label=", ".join(law))
-            if ax is top:
+            if ax is top and seeded:
                 ax.fill_between(xs, lows, highs, color=line.get_color(), alpha=0.15)
             if lost:
                 ax.plot(*zip(*lost), linestyle="none", marker="x", markersize=11,
                         color=line.get_color(), markeredgewidth=2.5)
-    top.set_ylabel(f"force RMS error (N){', ' + spec.phase if spec.phase else ''}")
-    bottom.set_ylabel("worst force error (N), worst seed")
-    bottom.set_xlabel(spec.axis)
+    over = f"\nover the {spec.phase!r} phase" if spec.phase else ""
+    top.set_ylabel(f"force RMS error (N){over}")
+    bottom.set_ylabel(f"force max abs error (N){', worst seed' if seeded else ''}{over}")
+    bottom.set_xlabel(axis_label(spec.axis))
     if xs == list(range(len(amplitudes))):
         bottom.set_xticks(xs, amplitudes)
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
-    top.legend(fontsize=8, ncol=2)
-    top.set_title(f"{title}: line mean over seeds, band min-max; x: a seed lost contact "
-                  f"or was stopped", fontsize=9)
+    if len(groups) > 1:  # the laws' lines told apart
+        top.legend(fontsize=8, ncol=2)
+    band = "line: mean over the seeds, band: min-max; " if seeded else ""
+    top.set_title(f"{title}\n{band}×: a run lost contact or was stopped", fontsize=9)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     return path
@@ -275,26 +281,36 @@ def unmodeled_markdown(spec, table, config_axes, title, description) -> str:
 
 def plot_unmodeled(spec, table, config_axes, path: Path, title: str):
     """The two quantities for every configuration, side by side, with the paper's regions."""
-    labels = [" ".join(t["config"][a] for a in config_axes) for t in table]
+    labels = [", ".join(f"{axis_label(a)} = {t['config'][a]}" for a in config_axes)
+              for t in table]
     y = list(range(len(table)))
-    fig = Figure(figsize=(10, 0.28 * len(table) + 1.8), constrained_layout=True)
+    fig = Figure(figsize=(11, 0.28 * len(table) + 2.2), constrained_layout=True)
     FigureCanvasAgg(fig)
     left, right = fig.subplots(1, 2, sharey=True)
     lo, hi = spec.resting_band
-    left.axvspan(lo, hi, color="tab:green", alpha=0.15, label="paper's real robot")
-    left.barh(y, [t["asg_resting_weight"] for t in table], color="tab:blue")
-    left.set_xlabel(f"{spec.asg} resting W̄z ({spec.resting_phase})")
+    left.axvspan(lo, hi, color="tab:green", alpha=0.15, label="the paper's real robot")
+    _bars(left, y, [t["asg_resting_weight"] for t in table], "tab:blue", "{:.4f}")
+    left.set_xlabel(f"{spec.asg} resting W̄z = u_z⁺ median / u⁺ ({spec.resting_phase} phase)")
     left.set_yticks(y, labels, fontsize=7)
-    left.legend(fontsize=8)
     right.axvspan(0, 0.5, color="tab:green", alpha=0.15, label="sliding mode lost (Fig. 6)")
-    right.barh(y, [t["fsg_lifted_sliding"] for t in table], color="tab:orange")
-    right.set_xlabel(f"{spec.fsg} sliding fraction ({spec.lifted_phase})")
+    _bars(right, y, [t["fsg_lifted_sliding"] for t in table], "tab:orange", "{:.2f}")
+    right.set_xlabel(f"{spec.fsg} sliding fraction ({spec.lifted_phase} phase)")
     right.set_xlim(0, 1)
-    right.legend(fontsize=8)
-    left.set_title(f"{title} ({', '.join(config_axes)})", fontsize=9)
+    for ax in (left, right):
+        # Above the axes: inside, the legend would cover bars.
+        ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     return path
+
+
+def _bars(ax, y, values, colour, fmt):
+    """Horizontal bars with their values at their ends (n/a where a run did not finish)."""
+    ax.barh(y, values, color=colour)
+    for yi, v in zip(y, values):
+        ax.text(v if math.isfinite(v) else 0.0, yi, " " + _fmt(v, fmt), va="center",
+                fontsize=7)
 
 
 def write_map(spec: MapSpec, axes, rows: List[dict], out_dir: Path, title: str,

@@ -4,7 +4,7 @@ import csv
 import io
 import itertools
 from pathlib import Path
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -20,6 +20,7 @@ SUMMARY_METRICS = [("contact_fraction", min), ("contact_losses", max),
 PLOT_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction",
                 "contact_fraction", "force_max_abs_error_N", "tilt_rms_deg"]
 HEATMAP_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction"]
+MAX_VALUE_TICKS = 12  # a value axis with more values gets matplotlib's ticks
 NOT_METRICS = ("description", "source", "warnings", "phases", "gain")
 FINISHED = ("completed", "aborted")
 
@@ -78,25 +79,75 @@ def write_table(path: Path, rows: List[dict]):
     tmp.rename(path)
 
 
+# How the figures and summary.md name a metric (runs.csv keeps the keys); a key not here
+# is shown as it is.
+METRIC_LABELS = {
+    "contact_fraction": "contact fraction",
+    "contact_losses": "contact losses",
+    "force_rms_error_N": "force RMS error (N)",
+    "force_max_abs_error_N": "force max abs error (N)",
+    "sliding_fraction": "sliding fraction",
+    "tilt_rms_deg": "tilt RMS (deg)",
+    "tilt_max_deg": "tilt max (deg)",
+    "xy_rms_mm": "x-y RMS error (mm)",
+    "tcp_penetration_max_mm": "TCP penetration max (mm)",
+    "accel_z_rms": "commanded a_z RMS (m/s²)",
+    "gain.min": "u_z⁺ min (m/s)",
+    "gain.max": "u_z⁺ max (m/s)",
+    "gain.median": "u_z⁺ median (m/s)",
+    "gain.final": "u_z⁺ final (m/s)",
+}
+# An axis name's unit suffix (drift_m, fz_ref_N) shown as a unit.
+UNIT_SUFFIXES = {"N": "N", "m": "m", "mm": "mm", "s": "s", "deg": "deg", "rad": "rad",
+                 "hz": "Hz", "Hz": "Hz", "samples": "samples"}
+
+
+def metric_label(key: str) -> str:
+    return METRIC_LABELS.get(key, key)
+
+
+def _unit(name: str):
+    stem, _, suffix = name.rpartition("_")
+    return (stem, UNIT_SUFFIXES[suffix]) if stem and suffix in UNIT_SUFFIXES else (name, None)
+
+
+def axis_label(name: str, path: Optional[str] = None) -> str:
+    """An axis for a reader: its name (the sweep file chose it; a dotted path reads worse)
+    with a unit suffix as a unit, or else its path's: drift_m -> "drift (m)"; delay at
+    faults.communication_delay_samples -> "delay (samples)"."""
+    stem, unit = _unit(name)
+    if unit is None and path:
+        unit = _unit(path.rsplit(".", 1)[-1])[1]
+    stem = stem.replace("_", " ")
+    return f"{stem} ({unit})" if unit else stem
+
+
+def _seeded(sweep: Sweep) -> bool:
+    return any(a.is_seed for a in sweep.axes)
+
+
 def summary_table(sweep: Sweep, rows: List[dict]) -> str:
-    """DIR/summary.md: the runs grouped by the axes other than seed, mean and worst."""
-    group_axes = [a.name for a in sweep.axes if not a.is_seed]
+    """DIR/summary.md: the runs grouped by the axes other than seed; with a seed axis the
+    mean and worst over the seeds, without one each run's value."""
+    grouped = [a for a in sweep.axes if not a.is_seed]
+    group_axes = [a.name for a in grouped]
+    seeded = _seeded(sweep)
     groups: Dict[tuple, List[dict]] = {}
     for row in rows:
         groups.setdefault(tuple(row[a] for a in group_axes), []).append(row)
-    header = group_axes + ["runs", "finished"] + [f"{m} mean / worst" for m, _ in
-                                                   SUMMARY_METRICS]
-    lines = [f"# {sweep.name}", "", sweep.description, "",
-             "Mean and worst over the seeds (worst: the largest error, the smallest "
-             "fraction).", "",
+    statistic = " mean / worst" if seeded else ""
+    header = ([axis_label(a.name, a.path) for a in grouped] + ["runs", "finished"] +
+              [metric_label(m) + statistic for m, _ in SUMMARY_METRICS])
+    note = ("Mean / worst over the seeds (worst: the largest error, the smallest fraction)."
+            if seeded else "One run per row.")
+    lines = [f"# {sweep.name}", "", sweep.description, "", note, "",
              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for key, members in groups.items():
         finished = [r for r in members if r.get("status") in FINISHED]
         cells = list(key) + [str(len(members)), str(len(finished))]
         for metric, worst in SUMMARY_METRICS:
             values = [r[metric] for r in finished if isinstance(r.get(metric), (int, float))]
-            cells.append(f"{sum(values) / len(values):.4g} / {worst(values):.4g}" if values
-                         else "n/a")
+            cells.append(_summary_cell(values, worst, seeded))
         lines.append("| " + " | ".join(cells) + " |")
     failed = [r for r in rows if r.get("status") not in FINISHED]
     if failed:
@@ -105,9 +156,35 @@ def summary_table(sweep: Sweep, rows: List[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _summary_cell(values, worst, seeded) -> str:
+    if not values:
+        return "n/a"
+    mean = sum(values) / len(values)
+    return f"{mean:.4g} / {worst(values):.4g}" if seeded else f"{mean:.4g}"
+
+
+def _figure(size):
+    fig = Figure(figsize=size, constrained_layout=True)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _numbers(values) -> bool:
+    try:
+        [float(v) for v in values]
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def _numeric(rows, metric):
+    return [r[metric] for r in rows if isinstance(r.get(metric), (int, float))]
+
+
 def write_plots(sweep: Sweep, rows: List[dict], plot_dir: Path) -> List[Path]:
-    """One non-seed value axis: each metric against it, a line per variant, the spread over
-    seeds; two: a heat map per variant; none: a bar per variant."""
+    """One non-seed value axis: each metric against it, a line per variant (with a seed
+    axis, the mean and the band over the seeds); two: a heat map per variant; none: a bar
+    per variant."""
     finished = [r for r in rows if r.get("status") in FINISHED]
     if not finished:
         return []
@@ -115,94 +192,116 @@ def write_plots(sweep: Sweep, rows: List[dict], plot_dir: Path) -> List[Path]:
     variants = [a for a in sweep.axes if a.kind == "variants" and not a.is_seed]
     values = [a for a in sweep.axes if a.kind == "values" and not a.is_seed]
     combos = list(itertools.product(*[a.labels for a in variants])) or [()]
-
-    def select(combo):
-        return [r for r in finished if all(r[a.name] == c for a, c in zip(variants, combo))]
-
-    def label(combo):
-        return ", ".join(combo) or sweep.name
-    written = []
+    by_combo = {combo: [r for r in finished
+                        if all(r[a.name] == c for a, c in zip(variants, combo))]
+                for combo in combos}
     if len(values) == 1:
-        axis = values[0]
-        try:
-            xs = [float(v) for v in axis.values]
-        except (TypeError, ValueError):
-            xs = list(range(len(axis.values)))
-        for metric in PLOT_METRICS:
-            fig = Figure(figsize=(7, 4.2), constrained_layout=True)
-            FigureCanvasAgg(fig)
-            ax = fig.subplots()
-            for combo in combos:
-                members = select(combo)
-                stats = []
-                for x, lab in zip(xs, axis.labels):
-                    vals = [r[metric] for r in members if r[axis.name] == lab and
-                            isinstance(r.get(metric), (int, float))]
-                    if vals:
-                        stats.append((x, np.mean(vals), min(vals), max(vals)))
-                if stats:
-                    x, mean, lo, hi = map(np.array, zip(*stats))
-                    line, = ax.plot(x, mean, marker="o", label=label(combo))
-                    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2)
-            ax.set_xlabel(axis.path or axis.name)
-            if xs == list(range(len(axis.values))):
-                ax.set_xticks(xs, axis.labels)
-            ax.set_ylabel(metric)
-            ax.grid(alpha=0.3)
-            if ax.get_legend_handles_labels()[0]:  # no line when no run has the metric
-                ax.legend(fontsize=8)
-            ax.set_title(f"{sweep.name}: {metric} (line: mean over seeds; band: min-max)")
-            path = plot_dir / f"{metric}.png"
-            fig.savefig(path, dpi=110)
-            written.append(path)
-    elif len(values) == 2:
-        ax_x, ax_y = values
-        for combo in combos:
-            members = select(combo)
-            for metric in HEATMAP_METRICS:
-                grid = np.full((len(ax_y.labels), len(ax_x.labels)), np.nan)
-                for i, ly in enumerate(ax_y.labels):
-                    for j, lx in enumerate(ax_x.labels):
-                        vals = [r[metric] for r in members if r[ax_x.name] == lx and
-                                r[ax_y.name] == ly and isinstance(r.get(metric), (int, float))]
-                        if vals:
-                            grid[i, j] = np.mean(vals)
-                fig = Figure(figsize=(6.5, 5), constrained_layout=True)
-                FigureCanvasAgg(fig)
-                ax = fig.subplots()
-                image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-                ax.set_xticks(range(len(ax_x.labels)), ax_x.labels)
-                ax.set_yticks(range(len(ax_y.labels)), ax_y.labels)
-                ax.set_xlabel(ax_x.path or ax_x.name)
-                ax.set_ylabel(ax_y.path or ax_y.name)
-                for i in range(grid.shape[0]):
-                    for j in range(grid.shape[1]):
-                        if np.isfinite(grid[i, j]):
-                            ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center",
-                                    color="w", fontsize=8)
-                fig.colorbar(image, ax=ax, label=f"{metric} (mean over seeds)")
-                ax.set_title(f"{sweep.name}: {label(combo)}")
-                path = plot_dir / f"heatmap_{safe_name(label(combo))}_{metric}.png"
-                fig.savefig(path, dpi=110)
-                written.append(path)
-    elif variants:
-        for metric in PLOT_METRICS:
-            fig = Figure(figsize=(7, 4.2), constrained_layout=True)
-            FigureCanvasAgg(fig)
-            ax = fig.subplots()
-            for k, combo in enumerate(combos):
-                vals = [r[metric] for r in select(combo) if isinstance(r.get(metric),
-                                                                       (int, float))]
+        return _line_plots(sweep, values[0], variants, by_combo, plot_dir)
+    if len(values) == 2:
+        return _heat_maps(sweep, values, by_combo, plot_dir)
+    if variants:
+        return _bar_plots(sweep, variants, by_combo, plot_dir)
+    return []
+
+
+def _title(ax, sweep, note=""):
+    ax.set_title(sweep.name + (f"\n{note}" if note else ""), fontsize=10)
+
+
+def _line_plots(sweep, axis, variants, by_combo, plot_dir) -> List[Path]:
+    seeded = _seeded(sweep)
+    numeric = _numbers(axis.values)
+    xs = [float(v) for v in axis.values] if numeric else list(range(len(axis.values)))
+    written = []
+    for metric in PLOT_METRICS:
+        fig = _figure((7, 4.2))
+        ax = fig.subplots()
+        for combo, members in by_combo.items():
+            stats = []
+            for x, lab in zip(xs, axis.labels):
+                vals = _numeric([r for r in members if r[axis.name] == lab], metric)
                 if vals:
-                    ax.bar(k, np.mean(vals), color="tab:blue", alpha=0.7)
-                    ax.errorbar(k, np.mean(vals), yerr=[[np.mean(vals) - min(vals)],
-                                                        [max(vals) - np.mean(vals)]],
-                                color="k", capsize=4)
-            ax.set_xticks(range(len(combos)), [label(c) for c in combos])
-            ax.set_ylabel(metric)
-            ax.grid(alpha=0.3, axis="y")
-            ax.set_title(f"{sweep.name}: {metric} (bar: mean over seeds; bar: min-max)")
-            path = plot_dir / f"{metric}.png"
-            fig.savefig(path, dpi=110)
-            written.append(path)
+                    stats.append((x, np.mean(vals), min(vals), max(vals)))
+            if stats:
+                x, mean, lo, hi = map(np.array, zip(*stats))
+                line, = ax.plot(x, mean, marker="o", label=", ".join(combo))
+                if seeded:
+                    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2)
+        ax.set_xlabel(axis_label(axis.name, axis.path))
+        if not numeric or len(xs) <= MAX_VALUE_TICKS:  # the values run, not 0.2 samples
+            ax.set_xticks(xs, axis.labels)
+        ax.set_ylabel(metric_label(metric))
+        ax.grid(alpha=0.3)
+        if len(by_combo) > 1 and ax.get_lines():  # a legend only to tell variants apart
+            ax.legend(fontsize=8, title=", ".join(axis_label(a.name) for a in variants),
+                      title_fontsize=8)
+        _title(ax, sweep, "line: mean over the seeds, band: min-max" if seeded else "")
+        written.append(_save(fig, plot_dir / f"{metric}.png"))
     return written
+
+
+def _heat_maps(sweep, values, by_combo, plot_dir) -> List[Path]:
+    ax_x, ax_y = values
+    over_seeds = ", mean over the seeds" if _seeded(sweep) else ""
+    written = []
+    for combo, members in by_combo.items():
+        name = ", ".join(combo)
+        for metric in HEATMAP_METRICS:
+            grid = np.full((len(ax_y.labels), len(ax_x.labels)), np.nan)
+            for i, ly in enumerate(ax_y.labels):
+                for j, lx in enumerate(ax_x.labels):
+                    vals = _numeric([r for r in members if r[ax_x.name] == lx and
+                                     r[ax_y.name] == ly], metric)
+                    if vals:
+                        grid[i, j] = np.mean(vals)
+            fig = _figure((6.5, 5))
+            ax = fig.subplots()
+            image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+            ax.set_xticks(range(len(ax_x.labels)), ax_x.labels)
+            ax.set_yticks(range(len(ax_y.labels)), ax_y.labels)
+            ax.set_xlabel(axis_label(ax_x.name, ax_x.path))
+            ax.set_ylabel(axis_label(ax_y.name, ax_y.path))
+            _annotate_cells(ax, image, grid)
+            fig.colorbar(image, ax=ax, label=metric_label(metric) + over_seeds)
+            ax.set_title(f"{sweep.name}: {name}" if name else sweep.name, fontsize=10)
+            written.append(_save(fig, plot_dir /
+                                 f"heatmap_{safe_name(name or sweep.name)}_{metric}.png"))
+    return written
+
+
+def _annotate_cells(ax, image, grid):
+    """Each cell's value, dark on light cells and light on dark ones."""
+    for i, j in zip(*np.nonzero(np.isfinite(grid))):
+        r, g, b, _ = image.cmap(image.norm(grid[i, j]))
+        colour = "k" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "w"
+        ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color=colour,
+                fontsize=8)
+
+
+def _bar_plots(sweep, variants, by_combo, plot_dir) -> List[Path]:
+    seeded = _seeded(sweep)
+    written = []
+    for metric in PLOT_METRICS:
+        fig = _figure((7, 4.2))
+        ax = fig.subplots()
+        for k, members in enumerate(by_combo.values()):
+            vals = _numeric(members, metric)
+            if not vals:
+                continue
+            mean = np.mean(vals)
+            ax.bar(k, mean, color="tab:blue", alpha=0.7)
+            if seeded:
+                ax.errorbar(k, mean, yerr=[[mean - min(vals)], [max(vals) - mean]],
+                            color="k", capsize=4)
+        ax.set_xticks(range(len(by_combo)), [", ".join(c) for c in by_combo])
+        ax.set_xlabel(", ".join(axis_label(a.name, a.path) for a in variants))
+        ax.set_ylabel(metric_label(metric))
+        ax.grid(alpha=0.3, axis="y")
+        _title(ax, sweep, "bar: mean over the seeds, whisker: min-max" if seeded else "")
+        written.append(_save(fig, plot_dir / f"{metric}.png"))
+    return written
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=110)
+    return path
