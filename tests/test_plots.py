@@ -49,9 +49,10 @@ def figures(monkeypatch):
     return kept
 
 
-@pytest.mark.parametrize("sliding_mode", [True, False])
-def test_write_plots_writes_every_figure(tmp_path, sliding_mode):
-    times, log = synthetic_log()
+@pytest.mark.parametrize("sliding_mode, duration", [(True, 6.0), (False, 6.0), (True, 0.3)])
+def test_write_plots_writes_every_figure(tmp_path, sliding_mode, duration):
+    """A run stopped early (0.3 s: shorter than the duty's window) too."""
+    times, log = synthetic_log(duration)
     phases = [SimpleNamespace(name="table", t0=0.0, t1=3.0),
               SimpleNamespace(name="after", t0=3.5, t1=math.inf)]
     paths = plots.write_plots(times, log, -15.0, tmp_path, "synthetic", sliding_mode,

@@ -33,7 +33,8 @@ def _save(fig, path: Path):
 
 
 def _samples(times, seconds):
-    return max(1, int(round(seconds / np.median(np.diff(times)))))
+    """Samples in `seconds`, at most the log's (np.convolve's "same" keeps the longer)."""
+    return min(times.size, max(1, int(round(seconds / np.median(np.diff(times))))))
 
 
 def switching_duty(times, phi, engaged, window_s=DUTY_WINDOW_S):
@@ -50,8 +51,8 @@ def least_switching_window(times, phi, engaged, duty, span=ZOOM_S):
     sign change in contact (the reaching phase before it is not a lost sliding mode) whose
     whole window is in contact; the run's last `span` when there is none."""
     crossed = sliding_mask(phi) & engaged
-    if crossed.any():
-        n = 2 * _samples(times, span / 2) + 1
+    n = 2 * _samples(times, span / 2) + 1
+    if crossed.any() and n <= times.size:
         in_contact = np.convolve(engaged.astype(float), np.ones(n), "same") >= n
         after_reaching = np.arange(times.size) > np.argmax(crossed)
         candidates = np.flatnonzero(in_contact & after_reaching)
