@@ -118,9 +118,10 @@ def MakePolishingDiagram(scenario: PolishingScenario, meshcat=None,
     return PolishingDiagram(diagram, station, controller, loggers, start_pose, X_W_base)
 
 
-# The default camera: 0.73 m from the tool's start, from beyond the plate and above it, so
-# that the tool, the part and the wrist fill the view (the whole cell is a mouse drag away).
-CAMERA_FROM_TARGET = (0.45, -0.45, 0.35)
+# The default camera: 1.2 m from the tool's start, from beyond the plate and above it,
+# aimed at the tool: the whole arm (its elbow rises 0.7 m above the tool) and the part in
+# view, the tool at the centre (zooming in on it is a scroll away).
+CAMERA_FROM_TARGET = (0.75, -0.75, 0.55)
 
 
 def _frame_the_work(meshcat, p_W_target):

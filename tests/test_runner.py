@@ -89,8 +89,8 @@ def test_recording_is_self_contained_and_shows_the_robot_moving(short_asg_run):
 
 
 def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
-    """The default camera looks at the tool's start from CAMERA_FROM_TARGET (Meshcat's
-    camera position is in its y-up frame: (x, z, -y))."""
+    """The default camera looks at the tool's start from CAMERA_FROM_TARGET, far enough
+    back for the whole arm (Meshcat's camera position is in its y-up frame: (x, z, -y))."""
     from drake_polish.diagram import CAMERA_FROM_TARGET
     out, _ = short_asg_run
     commands = recording_commands((out / "recording.html").read_text())
@@ -98,7 +98,7 @@ def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
                     if c.get("path") == "/Cameras/default/rotated/<object>"
                     and c.get("property") == "position")
     x, y, z = position[0], -position[2], position[1]
-    assert 0.5 < np.linalg.norm(CAMERA_FROM_TARGET) < 1.0
+    assert 1.0 < np.linalg.norm(CAMERA_FROM_TARGET) < 1.5
     # The tool starts at (0.448, 0.161, 0.87) m in the world, 10 mm above the plate.
     np.testing.assert_allclose([x, y, z], np.array([0.448, 0.161, 0.87]) + CAMERA_FROM_TARGET,
                                atol=0.02)

@@ -246,7 +246,7 @@ def part_sdf(mass, com, inertia, props=CONTACT_PROPERTIES) -> str:
       </inertial>
       <visual name="sheet">
         <geometry><mesh><uri>part.obj</uri></mesh></geometry>
-        <material><diffuse>0.8 0.15 0.1 0.9</diffuse></material>
+        <material><diffuse>0.55 0.72 0.88 0.8</diffuse></material>
       </visual>
       <collision name="sheet">
         <geometry><mesh><uri>part.vtk</uri></mesh></geometry>
