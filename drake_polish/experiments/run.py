@@ -43,7 +43,7 @@ from drake_polish.experiments.removal_report import (color_part, plot_removal, r
 from drake_polish.experiments.plots import write_plots
 from drake_polish.experiments.scenarios import (LoadedScenario, prepare_scenario,
                                                 scenario_from_data)
-from drake_polish.scenario import (PolishingScenario, PreparedScenario,
+from drake_polish.scenario import (PhaseConfig, PolishingScenario, PreparedScenario,
                                    check_polishing_scenario, prepare_polishing_scenario)
 from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 from drake_polish.systems.timing import TickTimer
@@ -373,9 +373,11 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
     if result.times.size > 1:
         np.savez_compressed(tmp_dir / "log.npz", time=result.times, **result.log)
         if options.plots:
+            phases = [p for p in metrics.get("phases", []) if not p.get("too_short")]
             write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
                         tmp_dir / "plots", title,
-                        scenario.controller.force_law == "sliding_mode")
+                        scenario.controller.force_law == "sliding_mode",
+                        phases=[PhaseConfig(p["name"], p["t0"], p["t1"]) for p in phases])
             if plan is not None:  # the plan and the contact trace over the part
                 plot_path_coverage(plan, tmp_dir / "plots" / "path.png", title, result.log,
                                    result.times, result.X_W_base, result.t_abort)
