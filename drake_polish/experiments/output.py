@@ -20,7 +20,8 @@ from drake_polish.errors import OutputExistsError
 # What a run writes into its folder (experiments.run, the sweep's run.json), and a sweep
 # into its own.
 RUN_ENTRIES = {"metrics.json", "log.npz", "plots", "recording.html", "diagram.dot",
-               "run.json", "index.html", "removal.npz", "bridge.json", "path.json"}
+               "run.json", "index.html", "removal.npz", "bridge.json", "path.json",
+               "scenario.yaml"}
 SWEEP_ENTRIES = {"sweep.yaml", "runs.csv", "runs.csv.tmp", "summary.md", "map.md", "plots",
                  "runs", "index.html"}
 # A folder of several runs (`drake-polish run` with several scenarios: the main job's

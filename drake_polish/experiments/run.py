@@ -24,6 +24,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 from pydrake.common import RandomGenerator
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
@@ -365,6 +366,8 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
                                 realtime_rate=options.realtime_rate if options.meshcat else 0.0,
                                 prepared=loaded.prepared)
     plan = loaded.prepared.path if loaded.prepared is not None else None
+    # The scenario as it ran (every default filled in), beside what it produced.
+    (tmp_dir / "scenario.yaml").write_text(yaml_dump_typed(scenario))
     metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
                                 options.duration, plan)
     title = f"{scenario.name} ({law_label(scenario.controller)})"
