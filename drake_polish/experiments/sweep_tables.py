@@ -20,6 +20,16 @@ SUMMARY_METRICS = [("contact_fraction", min), ("contact_losses", max),
 PLOT_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction",
                 "contact_fraction", "force_max_abs_error_N", "tilt_rms_deg"]
 HEATMAP_METRICS = ["contact_losses", "force_rms_error_N", "sliding_fraction"]
+# Shown besides, in the summary and the figures, when a sweep's runs have them (a planned
+# path's coverage, a removal map's figures).
+OPTIONAL_METRICS = [("coverage_pct", min), ("removal.uniformity_rms_pct", max),
+                    ("removal.pv_um", max), ("removal.coverage_pct", min),
+                    ("removal.mean_depth_um", min)]
+
+
+def _present(rows: List[dict], metrics):
+    """The (metric, worst) pairs of `metrics` some row has a number for."""
+    return [(m, w) for m, w in metrics if any(isinstance(r.get(m), (int, float)) for r in rows)]
 MAX_VALUE_TICKS = 12  # a value axis with more values gets matplotlib's ticks
 NOT_METRICS = ("description", "source", "warnings", "phases", "gain", "removal", "path")
 FINISHED = ("completed", "aborted")
@@ -147,8 +157,9 @@ def summary_table(sweep: Sweep, rows: List[dict]) -> str:
     for row in rows:
         groups.setdefault(tuple(row[a] for a in group_axes), []).append(row)
     statistic = " mean / worst" if seeded else ""
+    metrics = SUMMARY_METRICS + _present(rows, OPTIONAL_METRICS)
     header = ([axis_label(a.name, a.path) for a in grouped] + ["runs", "finished"] +
-              [metric_label(m) + statistic for m, _ in SUMMARY_METRICS])
+              [metric_label(m) + statistic for m, _ in metrics])
     note = ("Mean / worst over the seeds (worst: the largest error, the smallest fraction)."
             if seeded else "One run per row.")
     lines = [f"# {sweep.name}", "", sweep.description, "", note, "",
@@ -156,7 +167,7 @@ def summary_table(sweep: Sweep, rows: List[dict]) -> str:
     for key, members in groups.items():
         finished = [r for r in members if r.get("status") in FINISHED]
         cells = list(key) + [str(len(members)), str(len(finished))]
-        for metric, worst in SUMMARY_METRICS:
+        for metric, worst in metrics:
             values = [r[metric] for r in finished if isinstance(r.get(metric), (int, float))]
             cells.append(_summary_cell(values, worst, seeded))
         lines.append("| " + " | ".join(cells) + " |")
@@ -224,7 +235,8 @@ def _line_plots(sweep, axis, variants, by_combo, plot_dir) -> List[Path]:
     numeric = _numbers(axis.values)
     xs = [float(v) for v in axis.values] if numeric else list(range(len(axis.values)))
     written = []
-    for metric in PLOT_METRICS:
+    for metric in PLOT_METRICS + [m for m, _ in _present(
+            [r for members in by_combo.values() for r in members], OPTIONAL_METRICS)]:
         fig = _figure((7, 4.2))
         ax = fig.subplots()
         for combo, members in by_combo.items():
@@ -292,7 +304,8 @@ def _annotate_cells(ax, image, grid):
 def _bar_plots(sweep, variants, by_combo, plot_dir) -> List[Path]:
     seeded = _seeded(sweep)
     written = []
-    for metric in PLOT_METRICS:
+    for metric in PLOT_METRICS + [m for m, _ in _present(
+            [r for members in by_combo.values() for r in members], OPTIONAL_METRICS)]:
         fig = _figure((7, 4.2))
         ax = fig.subplots()
         for k, members in enumerate(by_combo.values()):
