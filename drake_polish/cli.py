@@ -169,6 +169,30 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_tune(args) -> int:
+    from drake_polish.experiments.scenarios import resolve_tune
+    from drake_polish.experiments.tune import TuneOptions, run_tune
+    from drake_polish.experiments.tune_spec import load_tune
+    for flag, value in (("--trials", args.trials), ("--workers", args.workers)):
+        if value is not None and value < (1 if flag == "--trials" else 0):
+            raise UsageError(f"{value} must be a whole number >= "
+                             f"{1 if flag == '--trials' else 0}", key=flag, value=value)
+    if args.scheduler and args.workers is not None:
+        raise UsageError("--workers sizes the local cluster; with --scheduler the cluster's "
+                         "own workers run the trials", key="--workers")
+    tune = load_tune(resolve_tune(args.tune))
+    out = Path(args.out) if args.out else Path("results") / tune.name
+    summary = run_tune(tune, out, TuneOptions(trials=args.trials, workers=args.workers,
+                                             scheduler=args.scheduler, resume=args.resume,
+                                             force=args.force))
+    best = summary["best"]
+    where = (f"{out}/best.yaml (trial {best})" if isinstance(best, int) else
+             f"{out}/pareto/ ({len(best)} trials)" if best else "no complete trial")
+    print(f"{tune.name}: {summary['trials']} trials ({summary['ran']} run now) in "
+          f"{summary['wall_s']:.1f} s -> {out}/trials.csv, {out}/summary.md; best: {where}")
+    return 0
+
+
 def cmd_map(args) -> int:
     from drake_polish.experiments.maps import rewrite_map
     for path in rewrite_map(Path(args.folder)):
@@ -303,6 +327,26 @@ def make_parser() -> argparse.ArgumentParser:
                        help="simulated seconds of every run")
     sweep.add_argument("--recording", action="store_true", help="write each run's recording")
     sweep.set_defaults(func=cmd_sweep)
+    tune = sub.add_parser(
+        "tune", help="tune gains or identify the robot: an Optuna study over runs",
+        description="Optimise a tune file's parameters over its cases (Optuna; the trials' "
+                    "runs on Dask like a sweep's); the study in DIR/study.db, resumable.",
+        epilog=_examples("drake-polish tune tune_m5_hand --out results/tune_m5_hand",
+                         "drake-polish tune tune_m5_hand --out results/tune_m5_hand --resume",
+                         "drake-polish tune my_tune.yaml --trials 10 --workers 2"))
+    tune.add_argument("tune", metavar="TUNE", help="a tune file (kind: tune) or the name of "
+                                                   "a shipped one")
+    tune.add_argument("--out", metavar="DIR", help="the study's folder (default: "
+                                                   "results/<tune name>)")
+    tune.add_argument("--trials", type=int, metavar="N",
+                      help="trials in all (default: the tune file's)")
+    tune.add_argument("--workers", type=int, metavar="N",
+                      help="local worker processes (default: one per core; 0: in this process)")
+    tune.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
+    tune.add_argument("--resume", action="store_true", help="continue the study in DIR")
+    tune.add_argument("--force", action="store_true",
+                      help="replace an earlier study's folder (never anything else)")
+    tune.set_defaults(func=cmd_tune)
     map_ = sub.add_parser(
         "map", help="rewrite a finished sweep's map (map.md, plots/map.png) from runs.csv",
         epilog=_examples("drake-polish map results/hand_disturbance"))

@@ -74,3 +74,46 @@ def as_completed(futures: Iterable):
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
+
+
+class Completions:
+    """Futures as they finish, added as they are submitted (a study adds trials while
+    others run), with Ctrl-C seen within a quarter second as as_completed does; use it as a
+    context manager around the loop."""
+
+    def __init__(self):
+        self._finished = queue.Queue()
+        self._pending = 0
+        self._interrupted = threading.Event()
+        self._main = threading.current_thread() is threading.main_thread()
+        self._previous = None
+
+    def __enter__(self):
+        if self._main:
+            self._previous = signal.signal(signal.SIGINT, lambda *_: self._interrupted.set())
+        return self
+
+    def __exit__(self, *exc):
+        if self._main:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+    def add(self, future):
+        self._pending += 1
+        future.add_done_callback(self._finished.put)
+
+    @property
+    def pending(self) -> int:
+        return self._pending
+
+    def next(self):
+        """The next finished future (KeyboardInterrupt on Ctrl-C)."""
+        while True:
+            if self._interrupted.is_set():
+                raise KeyboardInterrupt
+            try:
+                future = self._finished.get(timeout=0.25)
+            except queue.Empty:
+                continue
+            self._pending -= 1
+            return future

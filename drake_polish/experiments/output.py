@@ -60,6 +60,16 @@ def is_sweep_folder(path: Path) -> bool:
         is_run_folder(run) or run.name.startswith(".") for run in runs.iterdir())
 
 
+TUNE_ENTRIES = {"tune.yaml", "study.db", "study.db-journal", "trials", "trials.csv",
+                "best.yaml", "pareto", "plots", "summary.md", "index.html"}
+
+
+def is_tune_folder(path: Path) -> bool:
+    path = Path(path)
+    return ((path / "tune.yaml").is_file() and (path / "study.db").is_file()
+            and all(entry.name in TUNE_ENTRIES for entry in path.iterdir()))
+
+
 def describe(path: Path) -> str:
     """What an existing folder holds, in a few words ("5 run folders and comparison.md")."""
     path = Path(path)
@@ -70,6 +80,8 @@ def describe(path: Path) -> str:
         return "nothing"
     if is_sweep_folder(path):
         return "a sweep's results"
+    if is_tune_folder(path):
+        return "a tuning study's results"
     if is_run_folder(path):
         return "a run's results"
     runs = [e for e in entries if e.is_dir() and is_run_folder(e)]
@@ -97,12 +109,13 @@ def check_target(path: Path, kind: str, force: bool, suggestion: Optional[Path] 
         return
     if path.is_dir() and not any(path.iterdir()):
         return
-    own = is_run_folder(path) if kind == "run" else is_sweep_folder(path)
+    own = {"run": is_run_folder, "sweep": is_sweep_folder, "tune": is_tune_folder}[kind](path)
     if own and (force or resume):
         return
     if own:
         hint = ("pass --resume to continue it, --force to replace it, or give another --out"
-                if kind == "sweep" else "pass --force to replace it, or give another --out")
+                if kind in ("sweep", "tune") else
+                "pass --force to replace it, or give another --out")
         raise OutputExistsError(f"exists (holds {describe(path)}): {hint}", file=path)
     better = f", e.g. {suggestion}" if suggestion is not None else ""
     raise OutputExistsError(f"holds {describe(path)}, not a {kind}'s results: --force "

@@ -68,6 +68,19 @@ def resolve_sweep(name) -> Path:
     raise UsageError(f"no such sweep file (shipped sweeps: {names})", file=str(name))
 
 
+def resolve_tune(name) -> Path:
+    """A tune file as given, or the name of one shipped in diagrams/tunes/."""
+    path = Path(str(name))
+    if path.is_file():
+        return path
+    shipped = scenarios_dir() / "tunes"
+    for candidate in (shipped / str(name), shipped / f"{name}.yaml"):
+        if candidate.is_file():
+            return candidate
+    names = ", ".join(sorted(p.stem for p in shipped.glob("*.yaml")))
+    raise UsageError(f"no such tune file (shipped tune files: {names})", file=str(name))
+
+
 def load_scenario(path: Path) -> LoadedScenario:
     """Reads, types and checks a scenario file of any kind (ScenarioError if it cannot run).
     Writes nothing."""

@@ -80,7 +80,13 @@ def _finished_run(out_dir: Path, run: SweepRun) -> Optional[dict]:
 
 def _write_run(out_dir: Path, result: dict):
     """A run's folder under DIR/runs: written beside it, renamed when complete."""
-    runs = out_dir / "runs"
+    write_run_folder(out_dir / "runs", result)
+
+
+def write_run_folder(runs: Path, result: dict) -> Path:
+    """run_one's result as runs/<name>/ (its files and run.json: the hash, the axes, the
+    status), written beside it and renamed when complete; returns the folder."""
+    runs.mkdir(parents=True, exist_ok=True)
     target = runs / result["name"]
     tmp = Path(tempfile.mkdtemp(prefix=f".{result['name']}.", suffix=".tmp", dir=runs))
     make_public(tmp)
@@ -95,6 +101,7 @@ def _write_run(out_dir: Path, result: dict):
     if target.exists():
         shutil.rmtree(target)
     tmp.rename(target)
+    return target
 
 
 def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions()) -> dict:

@@ -220,7 +220,7 @@ def load_sweep(path: Path) -> Sweep:
     axes_data = raw.get("axes") or {}
     if not isinstance(axes_data, dict) or not axes_data:
         fail("axes", axes_data, "should be a mapping of at least one axis")
-    axes = [_axis(name_, spec, fail) for name_, spec in axes_data.items()]
+    axes = [parse_axis(name_, spec, fail) for name_, spec in axes_data.items()]
     spec = map_spec(raw.get("map"), source, [a.name for a in axes])
     return Sweep(source, name, str(raw.get("description", "")), str(base_path), base_data,
                  overrides, axes, spec)
@@ -240,8 +240,10 @@ def axes_from_resolved(resolved: dict) -> List[Axis]:
     return axes
 
 
-def _axis(name, spec, fail) -> Axis:
-    key = f"axes.{name}"
+def parse_axis(name, spec, fail, key_prefix: str = "axes") -> Axis:
+    """One axis of a sweep file (or a tune file's cases): named variants, or a dotted path
+    and its values; fail(key, value, why) for what cannot be."""
+    key = f"{key_prefix}.{name}"
     if not isinstance(spec, dict) or not spec:
         fail(key, spec, "should be a mapping: named variants, or {path: KEY, values: [...]}")
     if set(spec) == {"path", "values"}:

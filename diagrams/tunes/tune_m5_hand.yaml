@@ -1,0 +1,28 @@
+# Gains against the design rule: the adaptive law M5 (relaxed, on each weight) tuned over
+# the drifting-hand map: hand_held's corner held up with a drift of 10, 20 and 30 mm, two
+# seeds each; the worst force RMS error while held, with the command's smoothness bounded
+# (a_z RMS at most 0.03 m/s², FSG's is 0.056). The shipped M5 (mu = 0.02, mu_up = mu, two
+# samples, W_z from 0.01) is the baseline; docs/tuning.md reports the tuned law on the map
+# and on cases not used here (other seeds, dynamic, reorientation).
+kind: tune
+name: tune_m5_hand
+description: >-
+  M5's rates, relaxation and starting weight tuned for the worst force error under a
+  drifting hand (10-30 mm, two seeds), a_z RMS at most 0.03 m/s².
+base: ../hand_held.yaml
+overrides: {duration: 40}
+cases:
+  drift_m: {path: station.plate_support.hand.drift_amplitude, values: [0.01, 0.02, 0.03]}
+  seed: {path: seed, values: [1, 2]}
+parameters:
+  mu: {path: controller.switching_gain.mu, low: 0.002, high: 0.2, log: true}
+  mu_up: {path: controller.switching_gain.mu_up, low: 0.002, high: 2.0, log: true}
+  relax_samples: {path: controller.switching_gain.relax_samples, low: 1, high: 4, int: true}
+  w_z: {path: "controller.switching_gain.weights[0]", low: 0.002, high: 0.05, log: true}
+objectives:
+  - {metric: phase.held.force_rms_error_N, direction: minimize, combine: max}
+constraints:
+  - {metric: accel_z_rms, max: 0.03, combine: mean}
+sampler: tpe
+trials: 40
+seed: 0

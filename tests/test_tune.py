@@ -1,0 +1,182 @@
+"""Tuning studies (experiments.tune): the machinery, on a stand-in objective (not the
+physics): a quadratic's minimum found, a killed study resumed without losing a run, bad tune
+files refused, best.yaml a scenario that loads. No test asserts a tuned number of a run."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from drake_polish.cli import main
+from drake_polish.errors import ScenarioError
+from drake_polish.experiments.tune import TuneOptions, run_tune
+from drake_polish.experiments.tune_spec import load_tune, set_parameter
+from drake_polish.scenario import load_polishing_scenario
+
+QUADRATIC = """kind: tune
+name: quadratic
+base: comparison_asg
+overrides: {{duration: 5}}
+cases:
+  seed: {{path: seed, values: [1, 2]}}
+parameters:
+  mu: {{path: controller.switching_gain.mu, low: 0.001, high: 0.1, log: true}}
+  engage: {{path: controller.level1.engage_fraction, low: 0.5, high: 1.5}}
+objectives:
+  - {{metric: force_rms_error_N, direction: minimize, combine: {combine}}}
+constraints:
+  - {{metric: accel_z_rms, max: 10.0}}
+sampler: {sampler}
+trials: {trials}
+seed: 3
+"""
+
+
+def stand_in(spec: dict) -> dict:
+    """A run's result without a run: force_rms_error_N a quadratic bowl in (log10 mu,
+    engage) with its minimum 0 at (-2, 1.1), plus 0.01 per seed (so the cases differ)."""
+    controller = spec["data"]["controller"]
+    x = math.log10(controller["switching_gain"]["mu"])
+    y = controller["level1"]["engage_fraction"]
+    value = (x + 2.0) ** 2 + (y - 1.1) ** 2 + 0.01 * spec["data"]["seed"]
+    metrics = {"status": "completed", "force_rms_error_N": value, "accel_z_rms": 0.01}
+    if os.environ.get("STAND_IN_SLEEP"):
+        time.sleep(float(os.environ["STAND_IN_SLEEP"]))
+    return {"name": spec["name"], "hash": spec["hash"], "axes": spec["axes"],
+            "metrics": metrics, "files": {"metrics.json": json.dumps(metrics).encode()}}
+
+
+def _tune(tmp_path, sampler="tpe", trials=30, combine="max"):
+    path = tmp_path / "quadratic.yaml"
+    path.write_text(QUADRATIC.format(sampler=sampler, trials=trials, combine=combine))
+    return load_tune(path)
+
+
+def test_a_quadratic_stand_in_is_found_in_a_few_trials(tmp_path):
+    tune = _tune(tmp_path)
+    out = tmp_path / "study"
+    summary = run_tune(tune, out, TuneOptions(workers=0, progress_stream=None), stand_in)
+    assert summary["trials"] == 30
+    rows = (out / "trials.csv").read_text().splitlines()
+    assert len(rows) == 31 and "param.mu" in rows[0] and "objective.max force_rms_error_N" in rows[0]
+    best = [r for r in rows[1:] if r.startswith(f"{summary['best']},")][0]
+    assert float(best.split(",")[rows[0].split(",").index("objective.max force_rms_error_N")]) \
+        < 0.02 + 0.05  # the max over the cases carries the seed's 0.02
+    # Every trial's cases are written like a sweep's runs.
+    assert len(list((out / "trials").glob("*/seed=*/metrics.json"))) == 60
+    for name in ("summary.md", "best.yaml", "plots/history_0.png", "plots/importance.png"):
+        assert (out / name).is_file(), name
+
+
+def test_best_yaml_is_a_scenario_that_loads_with_the_best_parameters(tmp_path):
+    tune = _tune(tmp_path, trials=6)
+    out = tmp_path / "study"
+    summary = run_tune(tune, out, TuneOptions(workers=0, progress_stream=None), stand_in)
+    scenario = load_polishing_scenario(out / "best.yaml")
+    trial_dir = out / "trials" / str(summary["best"])
+    run = json.loads((trial_dir / "seed=1" / "run.json").read_text())
+    assert run["hash"]
+    assert scenario.duration == 5.0 and scenario.controller.switching_gain.law == "M5"
+    assert 0.001 <= scenario.controller.switching_gain.mu <= 0.1
+
+
+def test_a_killed_study_resumes_without_losing_a_run(tmp_path):
+    """The study in a process killed mid-trial (SIGKILL): --resume tells or asks again the
+    trial it left running, reuses every run on disk, and ends with the trials asked for."""
+    tune_file = tmp_path / "quadratic.yaml"
+    tune_file.write_text(QUADRATIC.format(sampler="tpe", trials=8, combine="mean"))
+    out = tmp_path / "study"
+    script = tmp_path / "study.py"
+    script.write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
+        "from test_tune import stand_in\n"
+        "from drake_polish.experiments.tune import TuneOptions, run_tune\n"
+        "from drake_polish.experiments.tune_spec import load_tune\n"
+        f"run_tune(load_tune({str(tune_file)!r}), {str(out)!r}, TuneOptions(workers=0, "
+        "progress_stream=None), stand_in)\n")
+    process = subprocess.Popen([sys.executable, str(script)],
+                               env=dict(os.environ, STAND_IN_SLEEP="0.4"))
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(out.glob("trials/*/*/metrics.json"))) < 5:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    runs_before = {p: p.stat().st_mtime_ns for p in out.glob("trials/*/*/metrics.json")}
+    assert 5 <= len(runs_before) < 16
+    calls = []
+
+    def counting(spec):
+        calls.append(spec["hash"])
+        return stand_in(spec)
+    summary = run_tune(load_tune(tune_file), out, TuneOptions(workers=0, resume=True,
+                                                              progress_stream=None), counting)
+    assert summary["trials"] >= 8
+    for path, stamp in runs_before.items():
+        assert path.stat().st_mtime_ns == stamp  # finished runs kept as they were
+    # No finished run was run again (by its scenario's hash).
+    import optuna
+    finished_hashes = {json.loads((p.parent / "run.json").read_text())["hash"]
+                       for p in runs_before}
+    assert not finished_hashes & set(calls)
+    study = optuna.load_study(study_name="quadratic", storage=f"sqlite:///{out / 'study.db'}")
+    assert not [t for t in study.trials if t.state == optuna.trial.TrialState.RUNNING]
+
+
+def test_set_parameter_indexes_a_list_from_the_defaults():
+    data = set_parameter({}, "controller.switching_gain.weights[0]", 0.02)
+    assert data["controller"]["switching_gain"]["weights"] == [0.02, 1.0, 1.0]
+
+
+BAD = {
+    "not_in_scenario": ("  mu: {path: controller.switching_gain.muu, low: 0.1, high: 1}\n",
+                        "parameters.mu.path: 'controller.switching_gain.muu' cannot run"),
+    "low_above_high": ("  mu: {path: controller.switching_gain.mu, low: 0.1, high: 0.01}\n",
+                       "parameters.mu.low: 0.1 should be below high = 0.01"),
+    "log_of_zero": ("  mu: {path: controller.switching_gain.mu, low: 0.0, high: 0.1, log: true}\n",
+                    "parameters.mu.low: 0.0 should be > 0 for a log scale"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD) + ["not_a_metric", "cmaes_constraint"])
+def test_a_bad_tune_file_gets_one_line_exit_2_and_nothing_written(case, tmp_path, capsys):
+    parameters = BAD.get(case, ("  mu: {path: controller.switching_gain.mu, low: 0.01, "
+                                "high: 0.1}\n", None))[0]
+    metric = "force_rms_eror_N" if case == "not_a_metric" else "force_rms_error_N"
+    sampler = "cmaes" if case == "cmaes_constraint" else "tpe"
+    text = (f"kind: tune\nbase: comparison_asg\nparameters:\n{parameters}"
+            f"objectives:\n  - {{metric: {metric}}}\n"
+            f"constraints:\n  - {{metric: accel_z_rms, max: 0.03}}\nsampler: {sampler}\n")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    status = main(["tune", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1, err
+    expected = {"not_a_metric": "objectives[0].metric: 'force_rms_eror_N' is not a metric",
+                "cmaes_constraint": "sampler: 'cmaes' takes no constraints"}.get(
+        case, BAD.get(case, (None, None))[1])
+    assert expected in err[0] and str(path) in err[0], err[0]
+    assert list(tmp_path.iterdir()) == [path]
+
+
+def test_a_phase_objective_must_name_a_phase(tmp_path):
+    path = tmp_path / "phase.yaml"
+    path.write_text("kind: tune\nbase: comparison_asg\nparameters:\n"
+                    "  mu: {path: controller.switching_gain.mu, low: 0.01, high: 0.1}\n"
+                    "objectives:\n  - {metric: phase.lifted.force_rms_error_N}\n")
+    with pytest.raises(ScenarioError, match="names no phase of the scenario"):
+        load_tune(path)
+
+
+def test_every_shipped_tune_file_loads():
+    from drake_polish.model_paths import scenarios_dir
+    files = sorted((scenarios_dir() / "tunes").glob("*.yaml"))
+    assert files
+    for path in files:
+        load_tune(path)
