@@ -464,7 +464,9 @@ def _write_plots(tune: Tune, study, plot_dir: Path):
         fig.savefig(plot_dir / f"history_{k}.png", dpi=110)
     if len(complete) >= 4 and len(tune.parameters) > 1:
         try:
-            importance = optuna.importance.get_param_importances(study, target=lambda t: t.values[0])
+            importance = optuna.importance.get_param_importances(
+                study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0),
+                target=lambda t: t.values[0])
         except (RuntimeError, ValueError, ZeroDivisionError):
             importance = {}
         if importance:
