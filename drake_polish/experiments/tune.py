@@ -464,9 +464,14 @@ def _write_plots(tune: Tune, study, plot_dir: Path):
         fig.savefig(plot_dir / f"history_{k}.png", dpi=110)
     if len(complete) >= 4 and len(tune.parameters) > 1:
         try:
-            importance = optuna.importance.get_param_importances(
-                study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0),
-                target=lambda t: t.values[0])
+            # Optuna's default evaluator (PED-ANOVA: which parameters set the trials that
+            # reach low values; fANOVA would need scikit-learn). A maximised objective is
+            # turned round for it.
+            sign = -1.0 if tune.objectives[0].direction == "maximize" else 1.0
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)
+                importance = optuna.importance.get_param_importances(
+                    study, target=lambda t: sign * t.values[0])
         except (RuntimeError, ValueError, ZeroDivisionError):
             importance = {}
         if importance:
@@ -475,7 +480,7 @@ def _write_plots(tune: Tune, study, plot_dir: Path):
             ax = fig.subplots()
             names = list(importance)[::-1]
             ax.barh(names, [importance[n] for n in names], color="tab:blue")
-            ax.set_xlabel(f"importance for {tune.objectives[0].label} (fANOVA, sums to 1)")
+            ax.set_xlabel(f"importance for {tune.objectives[0].label} (PED-ANOVA, sums to 1)")
             ax.set_title(f"{tune.name}: parameter importance", fontsize=10)
             fig.savefig(plot_dir / "importance.png", dpi=110)
     if len(tune.objectives) == 2:
