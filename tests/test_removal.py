@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from drake_polish.cli import main
-from drake_polish.core.preston import deposit, lattice, pad_velocity, sample_points, uniformity
+from drake_polish.core.preston import (deposit, face_lattice, pad_velocity, patch_samples,
+                                       uniformity)
 
 STROKE = """kind: polishing
 name: stroke
@@ -41,14 +42,29 @@ def stroke(tmp_path_factory):
                 "{preston_coefficient: 1.0e-9, grid: 0.002}", 16.0)
 
 
-def test_the_lattice_shares_a_triangle_equally():
-    for n in (1, 2, 5):
-        w = lattice(n)
-        assert w.shape == (n * n, 3) and np.allclose(w.sum(axis=1), 1.0)
-        assert np.allclose(w.mean(axis=0), 1 / 3)  # the points' centroid is the triangle's
-    triangle = np.array([[[0, 0, 0], [0.01, 0, 0], [0, 0.02, 0]]], dtype=float)
-    points, shares, owner = sample_points(triangle, np.array([4]))
-    assert shares.sum() == pytest.approx(1e-4) and set(owner) == {0} and len(points) == 16
+def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
+    lattice = face_lattice(0.043, 0.001)
+    assert lattice.shape == (44 * 44, 2) and np.allclose(lattice.mean(axis=0), 0.0)
+    assert np.abs(lattice).max() == pytest.approx(0.043 / 2 - 0.043 / 88)
+    assert np.abs(lattice).min() == pytest.approx(0.043 / 88)  # none on the centre lines
+    # A right triangle of 10 x 20 mm, a sliver of 20 mm by 0.01 mm, and a strip seen edge on
+    # (vertical): the first's area is shared by its points, the other two are sampled at
+    # their centroids; the points' weights are barycentric.
+    triangles = np.array([[[0, 0, 0], [0.01, 0, 0], [0, 0.02, 0]],
+                          [[0, -0.005, 0], [0.02, -0.005, 0], [0.02, -0.00499, 0]],
+                          [[0, 0.01, 0], [0, 0.015, 0], [0, 0.015, -0.0005]]], dtype=float)
+    owner, weights, shares = patch_samples(triangles, triangles[..., :2], lattice)
+    area = [1e-4, 1e-7, 1.25e-6]
+    for t in range(3):
+        assert shares[owner == t].sum() == pytest.approx(area[t], rel=1e-12)
+    assert np.count_nonzero(owner == 0) == pytest.approx(100, abs=12)  # 1 mm cells, 100 mm²
+    assert np.count_nonzero(owner == 1) == 1 and np.count_nonzero(owner == 2) == 1
+    assert np.allclose(weights.sum(axis=1), 1.0) and (weights >= -1e-9).all()
+    points = np.einsum("mk,mkd->md", weights, triangles[owner])
+    inside = points[owner == 0]
+    x, y = inside[:, 0], inside[:, 1]
+    assert (x >= 0).all() and (y >= 0).all() and (x / 0.01 + y / 0.02 <= 1 + 1e-9).all()
+    assert patch_samples(np.zeros((0, 3, 3)), np.zeros((0, 3, 2)), lattice)[0].size == 0
 
 
 def test_the_deposit_keeps_every_amount_even_past_the_edge():
@@ -99,20 +115,19 @@ def test_the_grid_conserves_what_the_pressure_field_removes(stroke):
 
 
 def test_a_symmetric_stroke_leaves_a_symmetric_profile():
-    """The deposit itself: a square patch of uniform pressure, fanned into triangles
-    symmetric about y = 0, slid along x over the grid: the profile across is symmetric (the
-    grid creates no asymmetry), its width the patch's."""
-    from drake_polish.core.preston import subdivisions
+    """The deposit itself: a square patch of uniform pressure, fanned into four triangles
+    about its centre (symmetric about y = 0), slid along x over the grid: the profile
+    across is symmetric (the sampling and the grid create no asymmetry), its width the
+    patch's."""
     half = 0.0215
     corners = np.array([[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0]])
-    fan = np.array([[corners[0], corners[1], corners[2]], [corners[0], corners[2], corners[3]]])
-    mirrored = fan.copy()
-    mirrored[..., 1] *= -1  # the same patch reflected: together symmetric about y = 0
-    triangles = np.concatenate([fan, mirrored[:, [0, 2, 1]]])
+    triangles = np.array([[np.zeros(3), corners[i], corners[(i + 1) % 4]] for i in range(4)])
     volume = np.zeros((200, 200))
+    lattice = face_lattice(0.043, 0.001)
     for x in np.arange(-0.05, 0.05, 0.0004):
-        points, shares, _ = sample_points(triangles + [x, 0.0, 0.0],
-                                          subdivisions(triangles, 0.002))
+        moved = triangles + [x, 0.0, 0.0]
+        owner, weights, shares = patch_samples(moved, moved[..., :2], lattice + [x, 0.0])
+        points = np.einsum("mk,mkd->md", weights, moved[owner])
         deposit(volume, -0.2, -0.2, 0.002, points[:, :2], shares)
     y = -0.2 + (np.arange(200) + 0.5) * 0.002
     profile = volume[:, 80:120].mean(axis=1)

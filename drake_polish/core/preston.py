@@ -4,15 +4,18 @@ cells it covers.
     ḣ = k_p · p · |v_t|      (depth rate along the normal, m/s; k_p in m²/N, p in Pa,
                               v_t the sliding speed against the part, m/s)
 
-A patch is a set of triangles (a hydroelastic contact surface's faces, fanned) each with its
-pressure. Each triangle is filled with a lattice of sample points, each carrying an equal
-share of its area, and each point's volume k_p·p·|v_t(point)|·(area share)·dt lands in the
-grid cell it falls in: the grid neither creates nor loses material (a point past the grid's
-edge lands in the edge cell), and a sliding speed that varies over the patch (a spinning
-pad) is resolved within each face.
+A patch is a set of triangles (a hydroelastic contact surface's faces, fanned) with the
+pressure at their corners (linear over each). It is sampled at a fixed lattice on the
+tool face's plane, at most half a grid cell apart (patch_samples): each triangle's area is
+shared by the lattice points inside it, and each point's volume
+k_p·p·|v_t(point)|·(area share)·dt lands in the grid cell it falls in: the grid neither
+creates nor loses material (a point past the grid's edge lands in the edge cell), and a
+pressure or sliding speed that varies over a face (a spinning pad) is resolved within it.
+(A lattice per triangle, fine enough for its longest edge, put tens of thousands of points
+into the slivers a box mesh clipped by the face makes; the face's own lattice needs about
+two thousand.)
 """
 
-import functools
 import math
 
 import numpy as np
@@ -20,48 +23,61 @@ import numpy as np
 TOOL_MOTIONS = ("none", "rotary", "orbital")
 
 
-@functools.lru_cache(maxsize=64)
-def lattice(n: int) -> np.ndarray:
-    """Barycentric weights (k x 3) of the centres of the n² equal sub-triangles of a triangle
-    (k = n²): the points that share its area equally."""
-    points = []
-    for i in range(n):
-        for j in range(n - i):
-            # The upright sub-triangle with corner (i, j) and, but on the last row, the
-            # inverted one beside it: both have area 1/n² of the whole.
-            points.append(((i + 1 / 3) / n, (j + 1 / 3) / n))
-            if j < n - i - 1:
-                points.append(((i + 2 / 3) / n, (j + 2 / 3) / n))
-    a = np.array(points)
-    weights = np.column_stack([1.0 - a[:, 0] - a[:, 1], a[:, 0], a[:, 1]])
-    weights.flags.writeable = False  # shared by every call (cached)
-    return weights
+def face_lattice(side: float, spacing: float) -> np.ndarray:
+    """The centres (m x 2, m) of the square cells, at most `spacing` wide, that tile a
+    square face of `side` centred on the origin: the points the patch is sampled at. Their
+    count along a side is even, so that none lies on the face's centre lines (where the
+    patch's fan of triangles often splits: a point on an edge goes to one side only)."""
+    n = max(1, int(math.ceil(side / spacing - 1e-9)))
+    n += n % 2
+    c = (np.arange(n) + 0.5) * side / n - 0.5 * side
+    X, Y = np.meshgrid(c, c)
+    return np.column_stack([X.ravel(), Y.ravel()])
 
 
-def subdivisions(triangles: np.ndarray, cell: float, cap: int = 48) -> np.ndarray:
-    """Per triangle, the lattice divisions that put its sample points at most half a cell
-    apart (1..cap)."""
-    if len(triangles) == 0:
-        return np.zeros(0, dtype=int)
-    edges = np.linalg.norm(triangles - np.roll(triangles, 1, axis=1), axis=2).max(axis=1)
-    return np.clip(np.ceil(edges / (0.5 * cell)), 1, cap).astype(int)
+def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, points_xy: np.ndarray):
+    """Where a patch is sampled: (triangle of each sample [m], barycentric weights [m, 3],
+    area share [m]).
 
-
-def sample_points(triangles: np.ndarray, divisions: np.ndarray):
-    """(points [m, 3], area share [m], triangle of each point [m]) of triangles [t, 3, 3],
-    each on its own lattice (`divisions` per triangle, grouped so that numpy does the work)."""
+    triangles [t, 3, 3] (any frame) and plane_xy [t, 3, 2] (the same corners on the face's
+    plane); points_xy [k, 2] the face's lattice on that plane. A lattice point samples the
+    first triangle it lies in; a triangle's area is shared equally by its points, and one
+    that holds none (a sliver, or a strip of the face's side seen edge on) is sampled at
+    its centroid with all of it: the shares sum to the patch's area exactly."""
+    count = len(triangles)
+    if count == 0:
+        return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
     area = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
                                          triangles[:, 2] - triangles[:, 0]), axis=1)
-    points, shares, owners = [], [], []
-    for n in np.unique(divisions):
-        chosen = np.flatnonzero(divisions == n)
-        weights = lattice(int(n))
-        points.append(np.einsum("kj,tjd->tkd", weights, triangles[chosen]).reshape(-1, 3))
-        shares.append(np.repeat(area[chosen] / len(weights), len(weights)))
-        owners.append(np.repeat(chosen, len(weights)))
-    if not points:
-        return np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=int)
-    return np.concatenate(points), np.concatenate(shares), np.concatenate(owners)
+    a, e1, e2 = plane_xy[:, 0], plane_xy[:, 1] - plane_xy[:, 0], plane_xy[:, 2] - plane_xy[:, 0]
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    usable = np.abs(det) > 1e-14  # m²: a triangle seen edge on holds no lattice point
+    safe = np.where(usable, det, 1.0)
+    # The barycentric coordinates are affine in the point: (l1, l2) = M [x, y, 1]ᵀ for
+    # each triangle, one matrix product over the whole lattice.
+    c1, c2 = e2[:, 1] / safe, -e2[:, 0] / safe
+    c3, c4 = -e1[:, 1] / safe, e1[:, 0] / safe
+    M = np.concatenate([np.column_stack([c1, c2, -(a[:, 0] * c1 + a[:, 1] * c2)]),
+                        np.column_stack([c3, c4, -(a[:, 0] * c3 + a[:, 1] * c4)])])
+    L = M @ np.vstack([points_xy.T, np.ones(len(points_xy))])
+    l1, l2 = L[:count], L[count:]
+    eps = 1e-12
+    inside = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1 + eps) & usable[:, None]
+    hit = inside.any(axis=0)
+    owner = np.argmax(inside[:, hit], axis=0)
+    k = np.flatnonzero(hit)
+    b1, b2 = l1[owner, k], l2[owner, k]
+    held = np.bincount(owner, minlength=count)
+    empty = np.flatnonzero(held == 0)
+    owners = np.concatenate([owner, empty])
+    weights = np.concatenate([np.column_stack([1.0 - b1 - b2, b1, b2]),
+                              np.full((len(empty), 3), 1.0 / 3.0)])
+    # Every lattice point carries the same share (the sampled triangles' area over their
+    # points: a symmetric patch deposits symmetrically, whichever triangle an edge point
+    # went to), an empty triangle all of its own.
+    sampled = float(area[held > 0].sum())
+    shares = np.concatenate([np.full(len(owner), sampled / max(len(owner), 1)), area[empty]])
+    return owners, weights, shares
 
 
 def pad_velocity(kind: str, rpm: float, eccentricity: float, t: float, r_T: np.ndarray):

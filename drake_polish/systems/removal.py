@@ -29,8 +29,9 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_polish.core.preston import (TOOL_MOTIONS, deposit, pad_velocity, sample_points,
-                                       subdivisions)
+from drake_polish.cell import TOOL_FACE_SIDE
+from drake_polish.core.preston import (TOOL_MOTIONS, deposit, face_lattice, pad_velocity,
+                                       patch_samples)
 from drake_polish.errors import ConfigError, prefixed, require
 
 TOTALS = ("volume_m3", "face_volume_m3", "force_time_Ns", "contact_time_s")
@@ -151,6 +152,8 @@ class RemovalAccumulator(LeafSystem):
         self._tool_ids = set(plant.GetCollisionGeometriesForBody(tool_body))
         self._part_ids = set(plant.GetCollisionGeometriesForBody(part_body))
         self._dt = float(sample_period)
+        # The face's lattice (TCP frame x, y), half a cell apart: what the patch is sampled at.
+        self._lattice = face_lattice(TOOL_FACE_SIDE, 0.5 * grid.cell)
         self._query = self.DeclareAbstractInputPort("query_object",
                                                     AbstractValue.Make(QueryObject()))
         self._poses = self.DeclareAbstractInputPort(
@@ -199,17 +202,19 @@ class RemovalAccumulator(LeafSystem):
             x[-2:] = 0.0
             discrete_state.set_value(self._state, x)
             return EventStatus.Succeeded()
-        triangles, tri_face, centroids, normals, areas, pressures = patch
+        triangles, tri_face, tri_pressure, centroids, normals, areas, pressures = patch
         poses = self._poses.Eval(context)
         velocities = self._velocities.Eval(context)
         X_WP = poses[self._part_index]
         X_WT = poses[self._tool_index] @ self._X_ToolTcp
-        flat, shares, owner = sample_points(triangles, subdivisions(triangles, self._grid.cell))
-        face_of_point = tri_face[owner]
-        v_t = self._sliding(flat, normals[face_of_point], poses, velocities, X_WT,
+        R_WT, p_WT = X_WT.rotation().matrix(), X_WT.translation()
+        plane_xy = ((triangles - p_WT) @ R_WT)[..., :2]
+        owner, weights, shares = patch_samples(triangles, plane_xy, self._lattice)
+        flat = np.einsum("mk,mkd->md", weights, triangles[owner])
+        pressure = np.einsum("mk,mk->m", weights, tri_pressure[owner])
+        v_t = self._sliding(flat, normals[tri_face[owner]], poses, velocities, X_WT,
                             context.get_time())
-        amounts = (self._k * self._dt) * pressures[face_of_point] * np.linalg.norm(v_t, axis=1) \
-            * shares
+        amounts = (self._k * self._dt) * pressure * np.linalg.norm(v_t, axis=1) * shares
         xy = X_WP.inverse().multiply(flat.T).T[:, :2]
         volume = x[:self._size].reshape(self._grid.ny, self._grid.nx)
         deposit(volume, self._grid.x0, self._grid.y0, self._grid.cell, xy, amounts)
@@ -239,22 +244,28 @@ class RemovalAccumulator(LeafSystem):
 
 
 def _faces(surface):
-    """The polygon faces of a contact surface, fanned into triangles (world frame)."""
+    """The polygon faces of a contact surface, fanned into triangles (world frame), with the
+    pressure at each triangle's corners, and per face its centroid, normal, area and the
+    pressure there."""
     mesh = surface.poly_mesh_W()
     field = surface.poly_e_MN()
-    vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
-    triangles, tri_face = [], []
     count = surface.num_faces()
-    centroids, normals = np.empty((count, 3)), np.empty((count, 3))
-    areas, pressures = np.empty(count), np.empty(count)
+    vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+    at_vertex = np.array([field.EvaluateAtVertex(i) for i in range(mesh.num_vertices())])
+    # face_data: per polygon its vertex count, then its vertices.
+    data = mesh.face_data()
+    corners, tri_face, i = [], [], 0
     for f in range(count):
-        polygon = mesh.element(f)
-        corners = [polygon.vertex(k) for k in range(polygon.num_vertices())]
-        for k in range(1, len(corners) - 1):
-            triangles.append(vertices[[corners[0], corners[k], corners[k + 1]]])
+        n = data[i]
+        polygon = data[i + 1:i + 1 + n]
+        i += n + 1
+        for k in range(1, n - 1):
+            corners.append((polygon[0], polygon[k], polygon[k + 1]))
             tri_face.append(f)
-        c = surface.centroid(f)
-        centroids[f], normals[f] = c, surface.face_normal(f)
-        areas[f], pressures[f] = surface.area(f), field.EvaluateCartesian(f, c)
-    return (np.array(triangles), np.array(tri_face, dtype=int), centroids, normals, areas,
-            pressures)
+    corners = np.array(corners, dtype=int).reshape(-1, 3)
+    centroids = np.array([surface.centroid(f) for f in range(count)]).reshape(-1, 3)
+    normals = np.array([surface.face_normal(f) for f in range(count)]).reshape(-1, 3)
+    areas = np.array([surface.area(f) for f in range(count)])
+    pressures = np.array([field.EvaluateCartesian(f, centroids[f]) for f in range(count)])
+    return (vertices[corners], np.array(tri_face, dtype=int), at_vertex[corners], centroids,
+            normals, areas, pressures)
