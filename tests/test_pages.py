@@ -1,0 +1,305 @@
+"""The results pages (issue 25): a run's, a sweep's and the main job's index.html.
+
+The tests read the HTML written for small folders made here.
+"""
+
+import csv
+import json
+import os
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+from drake_polish.experiments import pages
+from drake_polish.experiments.pages import (format_value, markdown_html, write_comparison_page,
+                                            write_run_page, write_sweep_page)
+
+LAWS = ["comparison_fsg", "comparison_asg", "comparison_admittance", "comparison_pi",
+        "comparison_impedance"]
+
+
+# ---------------------------------------------------------------------------------------
+# Small folders, written here.
+
+def _png(path: Path, colour=(200, 40, 40), size=(60, 40)):
+    from PIL import Image
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.new("RGB", size, colour).save(path)
+
+
+def _metrics(**changes) -> dict:
+    metrics = {
+        "scenario": "comparison_asg", "description": "Section 8.2 with the discrete ASG.",
+        "seed": 1, "duration_s": 100.0, "law": "M5", "force_law": "sliding_mode",
+        "status": "completed", "reason": "", "t_end": 100.0, "real_time_factor": 0.91,
+        "warnings": [], "t_engaged": 2.84, "samples": 3000,
+        "force_rms_error_N": 0.2432291092285797, "force_max_abs_error_N": 0.9492228,
+        "contact_fraction": 1.0, "contact_losses": 0, "sliding_fraction": 0.5637,
+        "tilt_rms_deg": 0.1656, "tilt_max_deg": 0.3526, "xy_rms_mm": 0.4290,
+        "accel_z_rms": 0.02204, "gain": {"min": 6.4e-19, "max": 0.01008, "median": 0.002,
+                                         "final": 0.000336},
+        "phases": [
+            {"name": "supported", "t0": 0.0, "t1": 25.0, "samples": 700,
+             "force_rms_error_N": 0.31, "contact_fraction": 1.0, "contact_losses": 0},
+            {"name": "corner lifted", "t0": 26.0, "t1": 70.0, "samples": 0, "too_short": True},
+        ],
+    }
+    metrics.update(changes)
+    return metrics
+
+
+def _run_folder(folder: Path, metrics=None, scenario_yaml: str = "name: comparison_asg\n",
+                plots=("force", "constraints", "pose", "path"), recording=True) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    if metrics is not None:
+        (folder / "metrics.json").write_text(json.dumps(metrics))
+    if scenario_yaml is not None:
+        (folder / "scenario.yaml").write_text(scenario_yaml)
+    for name in plots:
+        _png(folder / "plots" / f"{name}.png")
+    if recording:
+        (folder / "recording.html").write_text("<!DOCTYPE html><title>recording</title>")
+    return folder
+
+
+def _sweep_folder(folder: Path) -> Path:
+    """Two axes (law, seed), four runs, one aborted, run pages for all but one."""
+    import yaml
+    folder.mkdir(parents=True)
+    (folder / "sweep.yaml").write_text(yaml.safe_dump({
+        "kind": "sweep", "name": "law_by_seed", "description": "FSG and ASG over seeds.",
+        "axes": {"law": {"FSG": {}, "ASG": {}}, "seed": {"path": "seed", "values": [1, 2]}}}))
+    columns = ["law", "seed", "run", "status", "reason", "force_rms_error_N",
+               "contact_losses", "phase.supported.force_rms_error_N"]
+    rows = [["FSG", 1, "law=FSG__seed=1", "completed", "", 0.2432291092285797, 0, 0.25],
+            ["FSG", 2, "law=FSG__seed=2", "aborted", "supervisor: <contact> lost", 1.5, 2, ""],
+            ["ASG", 1, "law=ASG__seed=1", "completed", "", 0.4176280071050112, 0, 0.41],
+            ["ASG", 2, "law=ASG__seed=2", "completed", "", 0.0123456, 0, 0.01]]
+    with open(folder / "runs.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(columns)
+        writer.writerows(rows)
+    for row in rows[:3]:
+        _run_folder(folder / "runs" / row[2], _metrics(status=row[3]), plots=(),
+                    recording=False)
+        write_run_page(folder / "runs" / row[2])
+    (folder / "summary.md").write_text(
+        "# law_by_seed\n\nFSG and ASG over seeds.\n\nMean and worst over the seeds.\n\n"
+        "| law | runs | force_rms_error_N mean / worst |\n|---|---|---|\n"
+        "| FSG | 2 | 0.8716 / 1.5 |\n| ASG | 2 | 0.2150 / 0.4176 |\n")
+    for name in ("force_rms_error_N", "contact_losses", "map"):
+        _png(folder / "plots" / f"{name}.png")
+    (folder / "map.md").write_text("# law_by_seed: disturbance map\n\nHeld up to: `drift_m`."
+                                   "\n\n| law | held up to |\n|---|---|\n| FSG | 0.02 |\n")
+    return folder
+
+
+def _srcs(page: str):
+    return re.findall(r'<img src="([^"]+)"', page)
+
+
+# ---------------------------------------------------------------------------------------
+# Pure Python: what the HTML holds.
+
+@pytest.mark.parametrize("value, text", [
+    (0.2432291092285797, "0.2432"), (1485.0090005893435, "1485"), (12345.6, "12350"),
+    (6.375108774214766e-19, "6.375e-19"), (0.0084, "0.0084"), (1.0, "1"), (0, "0"),
+    (259, "259"), (None, "—"), (float("nan"), "—"), (True, "yes"), ([], "none")])
+def test_numbers_read_with_four_significant_digits(value, text):
+    assert format_value(value) == text
+
+
+def test_run_page_shows_the_scenario_status_metrics_units_figures_and_recording(tmp_path):
+    folder = _run_folder(tmp_path / "run", _metrics(), plots=("pose", "force", "removal",
+                                                              "constraints", "path"))
+    path = write_run_page(folder)
+    assert path == folder / "index.html"
+    page = path.read_text()
+    assert "<h1>comparison_asg" in page and "Section 8.2 with the discrete ASG." in page
+    assert 'class="badge status-completed">completed<' in page
+    assert ">0.2432<" in page and ">N<" in page and ">deg<" in page and ">m/s²<" in page
+    assert "switching gain u_z⁺ final" in page and ">0.000336<" in page
+    # The figures in the run's order, linked beside the page, each with a caption.
+    assert _srcs(page) == [f"plots/{n}.png" for n in
+                           ("force", "constraints", "pose", "path", "removal")]
+    assert page.count("<figcaption>") == 5
+    assert 'width="60" height="40"' in page
+    # The recording is linked, and its frame gets its src only on a click.
+    assert '<a href="recording.html">' in page
+    assert re.search(r'<iframe[^>]*data-src="recording\.html"', page)
+    assert not re.search(r"<iframe[^>]*\ssrc=", page)
+    # Offline: nothing is fetched from anywhere but this folder.
+    assert not re.search(r'(src|href)="(https?:)?//', page)
+    assert "@import" not in page and "url(http" not in page
+
+
+def test_optional_metrics_show_only_when_the_run_has_them(tmp_path):
+    plain = write_run_page(_run_folder(tmp_path / "plain", _metrics())).read_text()
+    assert "path length" not in plain and "volume removed" not in plain
+    metrics = _metrics(path_length_m=4.613713, path_completed_fraction=0.063,
+                       coverage_pct=18.93, removal={
+                           "volume_mm3": 10.604, "mean_depth_um": 0.0719, "pv_um": 1.0438,
+                           "uniformity_rms_pct": 234.13, "coverage_pct": 18.476,
+                           "rate_mm3_per_min": 22.854, "contact_time_s": 27.8})
+    page = write_run_page(_run_folder(tmp_path / "removal", metrics)).read_text()
+    for text in ("path length", ">4.614<", "coverage of the target region", "volume removed",
+                 ">10.6<", "mm³", "mean depth removed", "µm", "removal peak to valley",
+                 "removal non-uniformity (RMS)", ">234.1<", "removal rate", "mm³/min"):
+        assert text in page, text
+    assert "removal.contact_time_s" in page  # the rest of the removal object, as it is
+
+
+def test_a_phase_too_short_to_report_says_so(tmp_path):
+    page = write_run_page(_run_folder(tmp_path / "run", _metrics())).read_text()
+    assert re.search(r'<td class="too-short" rowspan="\d+">too short</td>', page)
+    assert "corner lifted" in page and ">0.31<" in page
+
+
+def test_html_in_the_scenario_and_metrics_is_escaped(tmp_path):
+    yaml_text = 'description: "<script>alert(1)</script> & <b>bold</b>"\n'
+    metrics = _metrics(description="a <b>plate</b> & <script>x()</script>",
+                       warnings=["<img src=x onerror=alert(1)>"])
+    page = write_run_page(_run_folder(tmp_path / "run", metrics, yaml_text)).read_text()
+    assert "&lt;script&gt;alert(1)&lt;/script&gt; &amp; &lt;b&gt;bold&lt;/b&gt;" in page
+    assert "a &lt;b&gt;plate&lt;/b&gt; &amp; &lt;script&gt;x()&lt;/script&gt;" in page
+    assert "&lt;img src=x onerror=alert(1)&gt;" in page
+    assert "<script>alert" not in page and "<script>x()" not in page and "<img src=x" not in page
+
+
+def test_an_aborted_run_shows_its_status_in_colour_and_its_reason(tmp_path):
+    metrics = _metrics(status="aborted", reason="supervisor: contact lost (|Fz| < 1 N)",
+                       warnings=["phase 'supported again' too short"])
+    page = write_run_page(_run_folder(tmp_path / "run", metrics)).read_text()
+    assert 'class="badge status-aborted">aborted<' in page
+    assert re.search(r'class="notice status-aborted"><p><strong>aborted</strong>: '
+                     r"supervisor: contact lost \(\|Fz\| &lt; 1 N\)", page)
+    assert "1 warning</strong>" in page and "phase &#x27;supported again&#x27; too short" in page
+    assert ".status-aborted" in page  # the colour, in the inlined style sheet
+
+
+def test_a_failed_run_with_few_files_still_gets_a_page(tmp_path):
+    metrics = {"scenario": "comparison_asg", "status": "failed", "reason":
+               "simulation error at t = 0.120 s: boom", "warnings": [], "t_end": 0.12}
+    folder = _run_folder(tmp_path / "run", metrics, scenario_yaml=None, plots=(),
+                         recording=False)
+    page = write_run_page(folder).read_text()
+    assert "status-failed" in page and "boom" in page
+    assert "<img" not in page and "recording.html" not in page and "scenario.yaml" not in page
+    assert "No samples in contact" in page
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert "no readable metrics.json" in write_run_page(empty).read_text()
+
+
+def test_a_dc_motor_run_shows_its_methods_and_windows(tmp_path):
+    windows = [{"t0": 0.5, "t1": 2.0, "label": "J_m = 0.1"},
+               {"t0": 3.0, "t1": 5.0, "label": "J_m = 0.3"}]
+    metrics = {
+        "scenario": {"kind": "dc_motor", "name": "dc_motor_inertia",
+                     "description": "Fig. 2: FSG and M1-M5 with J_m <changing>.",
+                     "duration": 8.0, "windows": windows},
+        "methods": {law: {"phases": [dict(w, error_rms=0.0017 * (i + 1), gain_mean=100.0 + i)
+                                     for w in windows], "gain_final": 100.0 + i,
+                          "gain_max": 120.0 + i} for i, law in enumerate(["FSG", "M5"])}}
+    folder = _run_folder(tmp_path / "motor", metrics, scenario_yaml=None,
+                         plots=("gain_per_method", "overview"), recording=False)
+    page = write_run_page(folder).read_text()
+    assert "<h1>dc_motor_inertia" in page and "J_m &lt;changing&gt;." in page
+    assert ">gain_final<" in page and ">FSG<" in page and ">M5<" in page and ">121<" in page
+    assert "J_m = 0.1 (0.5–2 s)" in page and "J_m = 0.3 (3–5 s)" in page
+    assert ">0.0034<" in page and ">error_rms<" in page
+    assert _srcs(page) == ["plots/overview.png", "plots/gain_per_method.png"]
+    assert "kind: dc_motor" in page  # the scenario, as YAML text
+
+
+def test_a_page_is_written_whole_with_normal_permissions_and_quickly(tmp_path, monkeypatch):
+    folder = _run_folder(tmp_path / "run", _metrics())
+    (folder / "log.npz").write_bytes(b"not read" * 1_000_000)  # a page never reads the log
+    start = time.perf_counter()
+    write_run_page(folder)
+    assert time.perf_counter() - start < 0.2
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "index.html", "log.npz", "metrics.json", "plots", "recording.html", "scenario.yaml"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (folder / "index.html").stat().st_mode & 0o777 == 0o666 & ~mask
+    # A write that fails leaves the page that was there, and no temporary file.
+    before = (folder / "index.html").read_text()
+
+    def fail(*args):
+        raise OSError("disk full")
+    monkeypatch.setattr(pages.os, "replace", fail)
+    with pytest.raises(OSError):
+        write_run_page(folder)
+    assert (folder / "index.html").read_text() == before
+    assert not [p for p in folder.iterdir() if p.name.startswith(".index.")]
+
+
+def test_sweep_page_has_every_column_axes_first_and_a_table_without_javascript(tmp_path):
+    folder = _sweep_folder(tmp_path / "sweep")
+    page = write_sweep_page(folder).read_text()
+    table = page[page.index('<table id="runs"'):page.index("</table>", page.index('<table id="runs"'))]
+    columns = re.findall(r'data-column="([^"]+)"', table)
+    assert columns == ["law", "seed", "run", "status", "reason", "force_rms_error_N",
+                       "contact_losses", "phase.supported.force_rms_error_N"]
+    # Plain rows in the HTML itself: the table is there with JavaScript off; the filter box,
+    # which needs it, is hidden until the script shows it.
+    assert table.count("<tr>") == 1 + 4
+    assert '<p class="filter" hidden>' in page
+    assert ">0.2432<" in table and 'data-v="0.2432291092285797"' in table and ">0.01235<" in table
+    assert 'data-type="number" data-column="force_rms_error_N"' in table
+    assert 'data-type="text" data-column="law"' in table
+    assert '<td class="status-aborted">aborted</td>' in table
+    assert "supervisor: &lt;contact&gt; lost" in table
+    # Each run links to its page; one without a page yet, to its folder.
+    assert 'href="runs/law%3DFSG__seed%3D1/index.html"' in table
+    assert 'href="runs/law%3DASG__seed%3D2/"' in table
+    # The summary (its table as HTML) and the figures, the map's apart.
+    assert "Mean and worst over the seeds." in page and "<td class=\"num\">0.8716 / 1.5</td>" in page
+    assert page.count("<h1>") == 1 and "law_by_seed: disturbance map" in page
+    assert "<code>drift_m</code>" in page
+    assert _srcs(page) == ["plots/contact_losses.png", "plots/force_rms_error_N.png",
+                           "plots/map.png"]
+    assert "force RMS error (N) over the sweep" in page
+
+
+def test_a_sweep_folder_without_its_tables_yet_gets_a_page(tmp_path):
+    (tmp_path / "sweep").mkdir()
+    (tmp_path / "sweep" / "sweep.yaml").write_text("name: s\naxes: {seed: {}}\n")
+    page = write_sweep_page(tmp_path / "sweep").read_text()
+    assert "No runs.csv yet" in page and "<img" not in page
+
+
+def test_comparison_page_puts_the_laws_side_by_side(tmp_path):
+    folder = tmp_path / "results"
+    for i, name in enumerate(LAWS):
+        _run_folder(folder / name, _metrics(scenario=name, law=name.split("_")[1],
+                                            force_rms_error_N=0.2 + 0.1 * i))
+    (folder / "comparison.md").write_text(
+        "| metric | comparison_fsg (FSG) | comparison_asg (M5) |\n|---|---|---|\n"
+        "| **contact phase** | | |\n| force RMS error (N) | 0.25 | 0.47 |\n"
+        "| **corner lifted** | | |\n| force RMS error (N) | too short | too short |\n")
+    page = write_comparison_page(folder, LAWS).read_text()
+    header = page[page.index('<table class="comparison">'):page.index("</thead>")]
+    assert re.findall(r'href="([^"]+)"', header) == [f"{name}/index.html" for name in LAWS]
+    assert '<td class="num best"' in page and ">0.2<" in page and ">0.6<" in page
+    assert _srcs(page) == [f"{n}/plots/{s}.png" for s in ("force", "constraints") for n in LAWS]
+    for name in LAWS:  # every figure links to its run's page
+        assert f'<a href="{name}/index.html"><img src="{name}/plots/force.png"' in page
+    assert '<tr class="section"><td><strong>contact phase</strong></td>' in page
+    assert '<td class="too-short">too short</td>' in page
+
+
+def test_markdown_is_escaped():
+    html = markdown_html("# <b>t</b>\n\nx < y & `a<b`\n\n- one **two**\n")
+    assert html == ("<h3>&lt;b&gt;t&lt;/b&gt;</h3>\n<p>x &lt; y &amp; <code>a&lt;b</code></p>\n"
+                    "<ul><li>one <strong>two</strong></li></ul>")
+
+
+def test_the_page_assets_are_package_data():
+    # They are inlined into every page: a wheel must carry them (pyproject's package-data).
+    text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
+    assert re.search(r'^"drake_polish\.experiments" = \["page_assets/\*"\]', text, re.MULTILINE)
+    assert {p.name for p in pages.ASSETS.iterdir()} >= {"page.css", "page.js"}
