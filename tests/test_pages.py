@@ -1,20 +1,30 @@
 """The results pages (issue 25): a run's, a sweep's and the main job's index.html.
 
-The tests read the HTML written for small folders made here.
+The pure-Python tests read the HTML written for small folders made here; they always run.
+The browser tests open real pages in headless Chromium (tests/browser.py: Debian's chromium
+and chromium-driver under Selenium, as .ci/run installs them) and skip in one line where
+there is none. One browser serves the whole module.
 """
 
 import csv
 import json
 import os
 import re
+import signal
+import subprocess
+import sys
+import threading
 import time
 from pathlib import Path
+from queue import Empty, Queue
 
 import pytest
 
 from drake_polish.experiments import pages
 from drake_polish.experiments.pages import (format_value, markdown_html, write_comparison_page,
                                             write_run_page, write_sweep_page)
+
+import browser  # tests/browser.py (pytest puts the tests' folder on sys.path)
 
 LAWS = ["comparison_fsg", "comparison_asg", "comparison_admittance", "comparison_pi",
         "comparison_impedance"]
@@ -303,3 +313,174 @@ def test_the_page_assets_are_package_data():
     text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
     assert re.search(r'^"drake_polish\.experiments" = \["page_assets/\*"\]', text, re.MULTILINE)
     assert {p.name for p in pages.ASSETS.iterdir()} >= {"page.css", "page.js"}
+
+
+# ---------------------------------------------------------------------------------------
+# In a real browser.
+
+@pytest.fixture(scope="module")
+def chrome(tmp_path_factory):
+    reason = browser.unavailable()
+    if reason is not None:
+        pytest.skip(reason)
+    driver = browser.start(tmp_path_factory.mktemp("chromium-profile"))
+    yield driver
+    driver.quit()
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """A real 3 s run of comparison_asg (plots and recording) with its page."""
+    from drake_polish.cli import main
+    out = tmp_path_factory.mktemp("pages") / "run"
+    assert main(["run", "comparison_asg", "--duration", "3", "--out", str(out)]) == 0
+    write_run_page(out)
+    return out
+
+
+def _open(chrome, path: Path):
+    chrome.get(browser.file_url(path))
+    browser.wait_for(chrome, "return document.readyState === 'complete'")
+
+
+def test_browser_run_page_loads_every_image_and_shows_status_and_metrics(chrome, short_run):
+    _open(chrome, short_run / "index.html")
+    images = chrome.execute_script(
+        "return Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, "
+        "i.naturalWidth])")
+    assert {src for src, _, _ in images} >= {"plots/force.png", "plots/constraints.png",
+                                             "plots/pose.png", "plots/path.png"}
+    assert all(complete and width > 0 for _, complete, width in images), images
+    metrics = json.loads((short_run / "metrics.json").read_text())
+    badge = chrome.find_element("css selector", "h1 .badge.status-completed")
+    assert badge.text == metrics["status"] == "completed" and badge.is_displayed()
+    text = chrome.find_element("id", "metrics").text
+    assert "force RMS error" in text and format_value(metrics["force_rms_error_N"]) in text
+    # The recording's frame is empty until asked for, then loads the recording.
+    frame = chrome.find_element("css selector", "#recording-frame iframe")
+    assert frame.get_attribute("src") in (None, "")
+    chrome.find_element("css selector", "button[data-frame]").click()
+    assert frame.get_attribute("src").endswith("/recording.html") and frame.is_displayed()
+
+
+def test_browser_recording_draws_the_scene_and_replays_the_run(chrome, short_run):
+    """recording.html (Drake's Meshcat.StaticHtml()) keeps its three.js viewer in the global
+    `viewer`; browser.meshcat_image pauses its Animator, seeks a time and renders the
+    canvas to a PNG (viewer.capture_image). The scene must show against the bare
+    background (Drake's objects hidden), and the arm must have moved between the start
+    and the end of the replay."""
+    _open(chrome, short_run / "recording.html")
+    browser.wait_for(chrome, browser.MESHCAT_READY, 60)
+    browser.wait_for(chrome, browser.ANIMATION_READY, 60)
+    duration = chrome.execute_script("return viewer.animator.duration")
+    assert duration == pytest.approx(3.0, abs=0.1)
+    start = browser.meshcat_image(chrome, 0.0)
+    end = browser.meshcat_image(chrome, duration)
+    background = browser.meshcat_image(chrome, 0.0, scene=False)
+    assert browser.colours(start) > 100
+    assert browser.changed_fraction(start, background) > 0.05  # the arm, the table, the plate
+    assert browser.changed_fraction(start, end) > 0.005        # the arm went down to the plate
+
+
+def _run_a_tiny_sweep(folder: Path):
+    from drake_polish.cli import main
+    spec = folder.parent / "two_seeds.yaml"
+    spec.write_text("kind: sweep\nname: two_seeds\ndescription: Two seeds, 1 s each.\n"
+                    "base: comparison_asg\naxes:\n  seed: {path: seed, values: [1, 2]}\n")
+    assert main(["sweep", str(spec), "--duration", "1", "--workers", "2", "--out",
+                 str(folder)]) == 0
+    for run in (folder / "runs").iterdir():
+        write_run_page(run)
+    write_sweep_page(folder)
+
+
+def _column(chrome, name: str):
+    index = chrome.execute_script(
+        "return Array.from(document.querySelectorAll('#runs thead th'))"
+        ".findIndex(th => th.dataset.column === arguments[0])", name)
+    assert index >= 0, name
+    return chrome.execute_script(
+        "return Array.from(document.querySelectorAll('#runs tbody tr'))"
+        ".map(tr => parseFloat(tr.cells[arguments[0]].dataset.v))", index)
+
+
+@pytest.mark.slow
+def test_browser_sweep_table_sorts_filters_and_links(chrome, tmp_path):
+    folder = tmp_path / "sweep"
+    _run_a_tiny_sweep(folder)
+    _open(chrome, folder / "index.html")
+    metric = "real_time_factor"  # differs from run to run, whatever the runs did
+    before = _column(chrome, metric)
+    assert len(before) == 2 and before[0] != before[1]
+    header = chrome.find_element("css selector", f'#runs th[data-column="{metric}"]')
+    header.click()
+    ascending = _column(chrome, metric)
+    assert ascending == sorted(before) and header.get_attribute("aria-sort") == "ascending"
+    header.click()
+    descending = _column(chrome, metric)
+    assert descending == sorted(before, reverse=True)
+    assert before in (ascending, descending) and ascending != descending
+    # The filter box shows the rows that match.
+    box = chrome.find_element("css selector", "input[data-filter]")
+    box.send_keys("seed=2")
+    visible = [r.text for r in chrome.find_elements("css selector", "#runs tbody tr")
+               if r.is_displayed()]
+    assert len(visible) == 1 and "seed=2" in visible[0]
+    # A run's name opens its page.
+    chrome.find_element("link text", "seed=2").click()
+    browser.wait_for(chrome, "return document.readyState === 'complete'")
+    assert chrome.current_url.endswith("/runs/seed%3D2/index.html")
+    assert chrome.find_element("css selector", "h1").text.startswith("comparison_asg")
+
+
+def _stderr_lines(process) -> Queue:
+    """The process' stderr, line by line, read on a thread (so its pipe never fills)."""
+    lines = Queue()
+
+    def read():
+        for line in process.stderr:
+            lines.put(line)
+    threading.Thread(target=read, daemon=True).start()
+    return lines
+
+
+def _meshcat_url(lines: Queue, timeout: float = 120.0) -> str:
+    seen, deadline = [], time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            line = lines.get(timeout=1.0)
+        except Empty:
+            continue
+        seen.append(line)
+        match = re.search(r"Meshcat: (http://localhost:\d+) \(live", line)
+        if match:
+            return match.group(1)
+    raise AssertionError(f"no Meshcat URL on stderr: {''.join(seen)!r}")
+
+
+@pytest.mark.slow
+def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "drake_polish.cli", "run", "comparison_asg", "--meshcat",
+         "--realtime-rate", "1", "--duration", "20", "--out", str(tmp_path / "live")],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        text=True)
+    try:
+        url = _meshcat_url(_stderr_lines(process))
+        chrome.set_window_size(640, 480)  # a smaller canvas: software WebGL beside the run
+        chrome.get(url)
+        browser.wait_for(chrome, browser.MESHCAT_READY, 60)
+        scene = browser.meshcat_image(chrome, size=(400, 300))
+        background = browser.meshcat_image(chrome, scene=False, size=(400, 300))
+        assert browser.colours(scene) > 100
+        assert browser.changed_fraction(scene, background) > 0.05
+    finally:
+        chrome.set_window_size(1280, 900)
+        process.send_signal(signal.SIGINT)
+        try:
+            code = process.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            raise
+    # Ctrl-C mid-run (130), or once the finished run is held (0, "Meshcat: closed").
+    assert code in (0, 130)
