@@ -251,12 +251,16 @@ def test_sweep_page_has_every_column_axes_first_and_a_table_without_javascript(t
     folder = _sweep_folder(tmp_path / "sweep")
     page = write_sweep_page(folder).read_text()
     table = page[page.index('<table id="runs"'):page.index("</table>", page.index('<table id="runs"'))]
-    columns = re.findall(r'data-column="([^"]+)"', table)
+    found = re.findall(r'data-index="(\d+)"[^>]*data-column="([^"]+)"', table)
+    columns = [name for _, name in sorted(found, key=lambda f: int(f[0]))]
     assert columns == ["law", "seed", "run", "status", "reason", "force_rms_error_N",
                        "contact_losses", "phase.supported.force_rms_error_N"]
     # Plain rows in the HTML itself: the table is there with JavaScript off; the filter box,
     # which needs it, is hidden until the script shows it.
-    assert table.count("<tr>") == 1 + 4
+    assert table.count("<tr>") == 2 + 4  # the header's two rows, the runs
+    # A phase's columns sit under one cell naming the phase, each saying only its metric.
+    assert '<th scope="colgroup" colspan="1" class="phase-group"><span>phase &#x2018;supported' in table
+    assert '>force_<wbr>rms_<wbr>error_<wbr>N</th></tr></thead>' in table
     assert '<p class="filter" hidden>' in page
     assert ">0.2432<" in table and 'data-v="0.2432291092285797"' in table and ">0.01235<" in table
     assert 'data-type="number" data-column="force_rms_error_N"' in table
@@ -395,10 +399,8 @@ def _run_a_tiny_sweep(folder: Path):
 
 
 def _column(chrome, name: str):
-    index = chrome.execute_script(
-        "return Array.from(document.querySelectorAll('#runs thead th'))"
-        ".findIndex(th => th.dataset.column === arguments[0])", name)
-    assert index >= 0, name
+    index = int(chrome.find_element(
+        "css selector", f'#runs th[data-column="{name}"]').get_attribute("data-index"))
     return chrome.execute_script(
         "return Array.from(document.querySelectorAll('#runs tbody tr'))"
         ".map(tr => parseFloat(tr.cells[arguments[0]].dataset.v))", index)

@@ -667,13 +667,48 @@ def _label_of(column: str) -> str:
 
 
 def _header_text(column: str) -> str:
-    # Long names (phase.corner lifted.force_rms_error_N) may wrap after a dot or an
-    # underscore: the columns are then as narrow as their numbers.
-    return re.sub(r"([._])", r"\1<wbr>", _esc(column))
+    # Long names (phase.corner lifted.force_rms_error_N) may wrap after a dot, and a long
+    # part after an underscore too: the columns are then about as narrow as their numbers,
+    # and a short name (duration_s) stays whole.
+    parts = [_esc(p) if len(p) <= 14 else _esc(p).replace("_", "_<wbr>")
+             for p in column.split(".")]
+    return ".<wbr>".join(parts)
 
 
 AXIS_CLASS = ' class="axis"'
 COLUMN_CLASSES = {"run": ' class="run"', "reason": ' class="reason"'}
+
+
+PHASE_COLUMN = re.compile(r"phase\.(.+?)\.(.+)")
+
+
+def _runs_head(columns: List[str], numeric: Dict[str, bool], axes: List[str]) -> str:
+    """The header: one sortable cell per column (data-index: its column). A phase's columns
+    (phase.<name>.<metric>) go under one cell naming the phase, so that each says only its
+    metric: the header stays two short lines, not five."""
+    def cell(i, c, text, span=""):
+        return (f'<th scope="col"{span} data-index="{i}" '
+                f'data-type="{"number" if numeric[c] else "text"}" data-column="{_esc(c)}" '
+                f'title="{_esc(_label_of(c))}"'
+                f'{COLUMN_CLASSES.get(c, AXIS_CLASS if c in axes else "")}>{text}</th>')
+
+    phases = [PHASE_COLUMN.fullmatch(c) for c in columns]
+    if not any(phases):
+        return "<tr>" + "".join(cell(i, c, _header_text(c)) for i, c in enumerate(columns)) + "</tr>"
+    top, bottom, i = [], [], 0
+    while i < len(columns):
+        if phases[i] is None:
+            top.append(cell(i, columns[i], _header_text(columns[i]), ' rowspan="2"'))
+            i += 1
+            continue
+        name, j = phases[i].group(1), i
+        while j < len(columns) and phases[j] is not None and phases[j].group(1) == name:
+            bottom.append(cell(j, columns[j], _header_text(phases[j].group(2))))
+            j += 1
+        top.append(f'<th scope="colgroup" colspan="{j - i}" class="phase-group"><span>phase '
+                   f"&#x2018;{_esc(name)}&#x2019;</span></th>")
+        i = j
+    return f"<tr>{''.join(top)}</tr><tr>{''.join(bottom)}</tr>"
 
 
 def _runs_table(folder: Path, columns: List[str], rows: List[Dict[str, str]],
@@ -681,11 +716,7 @@ def _runs_table(folder: Path, columns: List[str], rows: List[Dict[str, str]],
     numeric = {c: all(isinstance(_csv_value(r.get(c) or ""), (int, float))
                       for r in rows if (r.get(c) or "") != "") and
                any((r.get(c) or "") != "" for r in rows) for c in columns}
-    head = "".join(
-        f'<th scope="col" data-type="{"number" if numeric[c] else "text"}" '
-        f'data-column="{_esc(c)}" title="{_esc(_label_of(c))}"'
-        f'{COLUMN_CLASSES.get(c, AXIS_CLASS if c in axes else "")}>{_header_text(c)}</th>'
-        for c in columns)
+    head = _runs_head(columns, numeric, axes)
     body = []
     for row in rows:
         cells = []
@@ -705,10 +736,12 @@ def _runs_table(folder: Path, columns: List[str], rows: List[Dict[str, str]],
             else:
                 cells.append(f"<td>{_esc(text)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
+    # The filter box and the hint on sorting need the script: it shows them.
     return ('<p class="filter" hidden><label>Filter the runs: <input type="search" '
-            'data-filter="runs" placeholder="e.g. ASG aborted"></label> <output></output></p>'
+            'data-filter="runs" placeholder="e.g. ASG aborted"></label> <output></output>'
+            "<br>Click a column's header to sort the runs by it (again: the other way).</p>"
             '<div class="table-box"><table id="runs" class="runs sortable-table">'
-            f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>")
+            f"<thead>{head}</thead><tbody>{''.join(body)}</tbody></table></div>")
 
 
 def _status_counts(rows: List[Dict[str, str]]) -> str:
@@ -738,9 +771,8 @@ def sweep_page_html(folder: Path) -> str:
     parts.append("</header><main>")
     parts.append('<section id="runs-section"><h2>Runs</h2>')
     if rows:
-        parts.append('<p class="facts">Click a column\'s header to sort by it (again: the '
-                     "other way); each run links to its page. Hover a number for its full "
-                     "value.</p>")
+        parts.append('<p class="facts">Each run links to its page; hover a number for its '
+                     "full value.</p>")
         parts.append(_runs_table(folder, columns, rows, axes))
     else:
         parts.append("<p>No runs.csv yet: no run has finished.</p>")

@@ -14,12 +14,16 @@
     return isNaN(value) ? null : value;
   }
 
-  function sortBy(table, column) {
-    var header = table.tHead.rows[0].cells[column];
+  // The header cells that sort: each names its column in data-index (a phase's columns
+  // sit in a second header row under the phase's name).
+  function sortHeaders(table) {
+    return table.tHead.querySelectorAll("th[data-index]");
+  }
+
+  function sortBy(table, header) {
+    var column = parseInt(header.getAttribute("data-index"), 10);
     var ascending = header.getAttribute("aria-sort") !== "ascending";
-    Array.prototype.forEach.call(table.tHead.rows[0].cells, function (th) {
-      th.removeAttribute("aria-sort");
-    });
+    sortHeaders(table).forEach(function (th) { th.removeAttribute("aria-sort"); });
     header.setAttribute("aria-sort", ascending ? "ascending" : "descending");
     var numeric = header.getAttribute("data-type") === "number";
     var body = table.tBodies[0];
@@ -37,15 +41,21 @@
   }
 
   function makeSortable(table) {
-    Array.prototype.forEach.call(table.tHead.rows[0].cells, function (th, column) {
+    // A second header row sticks just under the first, whatever the first's height.
+    if (table.tHead.rows.length > 1) {
+      table.style.setProperty("--head-row", table.tHead.rows[0].offsetHeight + "px");
+    }
+    var run = table.tHead.querySelector("th.run");
+    if (run) table.style.setProperty("--run-width", run.offsetWidth + "px");
+    sortHeaders(table).forEach(function (th) {
       th.classList.add("sortable");
       th.tabIndex = 0;
       th.title = (th.title ? th.title + ". " : "") + "Click to sort";
-      th.addEventListener("click", function () { sortBy(table, column); });
+      th.addEventListener("click", function () { sortBy(table, th); });
       th.addEventListener("keydown", function (event) {
         if (event.key === "Enter" || event.key === " ") {
           event.preventDefault();
-          sortBy(table, column);
+          sortBy(table, th);
         }
       });
     });
