@@ -247,6 +247,17 @@ def test_a_page_is_written_whole_with_normal_permissions_and_quickly(tmp_path, m
     assert not [p for p in folder.iterdir() if p.name.startswith(".index.")]
 
 
+def test_a_page_written_in_a_temporary_folder_holds_after_the_rename(tmp_path):
+    # The run code writes its folder as .NAME.xxxx.tmp and renames it when complete: the
+    # page must name nothing of the temporary folder, and link only relatively.
+    scratch = _run_folder(tmp_path / ".run.k3j2.tmp", _metrics())
+    write_run_page(scratch)
+    scratch.rename(tmp_path / "run")
+    page = (tmp_path / "run" / "index.html").read_text()
+    assert "k3j2" not in page and str(tmp_path) not in page
+    assert all(not src.startswith(("/", "file:")) for src in _srcs(page))
+
+
 def test_sweep_page_has_every_column_axes_first_and_a_table_without_javascript(tmp_path):
     folder = _sweep_folder(tmp_path / "sweep")
     page = write_sweep_page(folder).read_text()

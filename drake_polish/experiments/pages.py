@@ -460,8 +460,9 @@ def _run_header(metrics: dict, folder: Path) -> str:
               "t_engaged": "in contact from"}
     shown = [f"<span>{labels[k]} {_esc(format_value(v))}{'' if k == 'seed' else ' s'}</span>"
              for k, v in facts if v is not None]
-    shown.append(f"<span>folder <code>{_esc(folder.name)}</code></span>")
-    parts.append(f'<p class="facts">{"".join(shown)}</p>')
+    # No folder name: the page may be written in the temporary folder renamed at the end.
+    if shown:
+        parts.append(f'<p class="facts">{"".join(shown)}</p>')
     if (status and status != "completed") or metrics.get("reason"):
         parts.append(f'<div class="notice {_status_class(status)}"><p><strong>'
                      f"{_esc(status or 'note')}</strong>: "
@@ -764,8 +765,7 @@ def sweep_page_html(folder: Path) -> str:
     if description:
         parts.append(f'<p class="lead">{_esc(description)}</p>')
     parts.append(f'<p class="facts"><span>{len(rows)} run{"s" if len(rows) != 1 else ""}'
-                 f'</span><span>axes: {_esc(", ".join(axes) or "none")}</span>'
-                 f"<span>folder <code>{_esc(folder.name)}</code></span></p>")
+                 f'</span><span>axes: {_esc(", ".join(axes) or "none")}</span></p>')
     if rows:
         parts.append(f"<p>{_status_counts(rows)}</p>")
     parts.append("</header><main>")
@@ -868,7 +868,6 @@ def comparison_page_html(folder: Path, names: List[str]) -> str:
     parts = ["<header><h1>The force laws side by side</h1>",
              (f'<p class="lead">Section 8.2\'s comparison: {len(names)} runs, one per force '
               "law, from the same start. Each law's name links to its run's page.</p>"),
-             f'<p class="facts"><span>folder <code>{_esc(folder.name)}</code></span></p>',
              "</header><main>",
              '<section id="headline"><h2>Headline metrics</h2>', _comparison_table(runs),
              "</section>", _figure_rows(folder, names, runs)]
@@ -877,7 +876,7 @@ def comparison_page_html(folder: Path, names: List[str]) -> str:
         parts.append('<section id="comparison-md"><h2>The comparison table, per phase '
                      "(comparison.md)</h2>" + markdown_html(table) + "</section>")
     parts.append("</main>")
-    return _document(f"{folder.name}: the force laws side by side", "\n".join(parts),
+    return _document("The force laws side by side", "\n".join(parts),
                      "comparison")
 
 
