@@ -37,6 +37,8 @@ def resolve_scenario(name: str) -> Path:
 def cmd_run(args) -> int:
     from drake_polish.experiments.batch import run_batch
     from drake_polish.experiments.output import check_file_target, check_target, run_targets
+    from drake_polish.experiments.pages import (is_page, write_comparison_page,
+                                                write_page_or_warn)
     from drake_polish.experiments.report import is_comparison_table, write_comparison
     from drake_polish.experiments.run import RunOptions
     from drake_polish.experiments.scenarios import load_scenario, prepare_scenario
@@ -54,6 +56,7 @@ def cmd_run(args) -> int:
         check_target(target, "run", args.force, suggestion=out / path.stem if single else None)
     if not args.scenarios:
         check_file_target(out / "comparison.md", args.force, is_comparison_table)
+        check_file_target(out / "index.html", args.force, is_page)
     if not (args.realtime_rate >= 0 and math.isfinite(args.realtime_rate)):
         raise UsageError(f"{args.realtime_rate} must be a finite number >= 0 (0: as fast as "
                          f"it goes)", key="--realtime-rate", value=args.realtime_rate)
@@ -75,6 +78,9 @@ def cmd_run(args) -> int:
     if not args.scenarios:
         table = write_comparison({n: m for n, (m, _) in results.items()}, out / "comparison.md")
         print(table)
+        page = write_page_or_warn(write_comparison_page, out, list(results))
+        if page is not None:
+            print(f"The runs side by side: {page}")
     return 0
 
 
@@ -195,8 +201,10 @@ def cmd_tune(args) -> int:
 
 def cmd_map(args) -> int:
     from drake_polish.experiments.maps import rewrite_map
+    from drake_polish.experiments.pages import write_page_or_warn, write_sweep_page
     for path in rewrite_map(Path(args.folder)):
         print(path)
+    write_page_or_warn(write_sweep_page, Path(args.folder))
     return 0
 
 

@@ -29,7 +29,8 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import quote
 
 __all__ = ["comparison_page_html", "format_value", "markdown_html", "run_page_html",
-           "sweep_page_html", "write_comparison_page", "write_run_page", "write_sweep_page"]
+           "is_page", "sweep_page_html", "write_comparison_page", "write_page_or_warn", "write_run_page",
+           "write_sweep_page"]
 
 ASSETS = Path(__file__).with_name("page_assets")
 PAGE = "index.html"
@@ -237,6 +238,15 @@ def _document(title: str, body: str, kind: str) -> str:
         "<footer><p>Written by drake_polish from the files in this folder; it opens "
         "offline.</p></footer>\n"
         f"<script>\n{_asset('page.js')}</script>\n</body>\n</html>\n")
+
+
+def is_page(path: Path) -> bool:
+    """Whether the file at path is a page this module wrote (its generator tag)."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            return 'content="drake_polish.experiments.pages"' in f.read(2048)
+    except OSError:
+        return False
 
 
 def _umask() -> int:
@@ -884,3 +894,15 @@ def write_comparison_page(folder: Path, names: list) -> Path:
     """Writes folder/index.html for the main job's results/: the runs named in `names`
     (sub-folders of folder) side by side; returns its path."""
     return _write_page(Path(folder), comparison_page_html(folder, names))
+
+
+def write_page_or_warn(writer, *args) -> Optional[Path]:
+    """writer(*args), a page writer above; a page that cannot be written is a warning on
+    stderr, never a lost run (the page only shows what the folder already holds)."""
+    try:
+        return writer(*args)
+    except Exception as e:  # noqa: BLE001 -- a view of results, not the results
+        import sys
+        print(f"warning: {args[0]}/{PAGE} was not written ({type(e).__name__}: {e})",
+              file=sys.stderr)
+        return None

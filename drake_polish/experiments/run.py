@@ -35,6 +35,7 @@ from drake_polish.errors import ScenarioError
 from drake_polish.experiments.dc_motor_study import run_dc_motor_scenario
 from drake_polish.experiments.metrics import compute_metrics
 from drake_polish.experiments.output import results_folder
+from drake_polish.experiments.pages import write_page_or_warn, write_run_page
 from drake_polish.experiments.path_report import (engaged_time, path_metrics, path_phase,
                                                   plot_path_coverage, write_plan)
 from drake_polish.experiments.progress import STDERR, ProgressLine, bar
@@ -313,7 +314,9 @@ def run_scenario(loaded: LoadedScenario, out_dir: Path,
     viewer = []
     with results_folder(Path(out_dir), options.force) as tmp_dir:
         if loaded.kind == "dc_motor":
-            return run_dc_motor_scenario(loaded.scenario, tmp_dir)
+            metrics = run_dc_motor_scenario(loaded.scenario, tmp_dir)
+            write_page_or_warn(write_run_page, tmp_dir)
+            return metrics
         metrics = _run_polishing(loaded, tmp_dir, options, viewer)
     if viewer and options.hold_viewer:
         _hold_viewer(viewer[0])
@@ -400,6 +403,7 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
         (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
     if options.graphviz:
         (tmp_dir / "diagram.dot").write_text(result.diagram.GetGraphvizString(max_depth=2))
+    write_page_or_warn(write_run_page, tmp_dir)  # index.html: the run on one page
     if result.error is not None:
         raise result.error
     return metrics

@@ -21,6 +21,7 @@ import yaml
 
 from drake_polish.experiments.maps import write_map
 from drake_polish.experiments.output import check_target, make_public
+from drake_polish.experiments.pages import write_page_or_warn, write_sweep_page
 from drake_polish.experiments.progress import STDERR, ProgressLine, bar, resolve_stream
 from drake_polish.experiments.sweep_spec import Sweep, SweepRun, check_runs
 from drake_polish.experiments.sweep_tables import (FINISHED, summary_table, sweep_rows,
@@ -132,6 +133,7 @@ def run_sweep(sweep: Sweep, out_dir: Path, options: SweepOptions = SweepOptions(
     def publish():
         rows = sweep_rows(sweep, runs, results)
         write_table(out_dir / "runs.csv", rows)
+        write_page_or_warn(write_sweep_page, out_dir)  # index.html: the runs so far
         return rows
     rows = publish()
     if pending:
@@ -174,3 +176,4 @@ def _write_summary(sweep, out_dir, rows):
     write_plots(sweep, rows, out_dir / "plots")
     if sweep.map is not None and rows:
         write_map(sweep.map, sweep.axes, rows, out_dir, sweep.name, sweep.description)
+    write_page_or_warn(write_sweep_page, out_dir)
