@@ -23,6 +23,7 @@ def short_bench():
     return bench("comparison_asg", duration=6.0, profile_window=1.0)
 
 
+@pytest.mark.slow
 def test_bench_reports_every_field_for_both_configurations(short_bench):
     """Both runs carry every field; the split has the plant, the per-step systems and the
     controller, adds up to the clean wall time per step; the reference runs at 1 ms."""
@@ -43,6 +44,7 @@ def test_bench_reports_every_field_for_both_configurations(short_bench):
         assert label in text, label
 
 
+@pytest.mark.slow
 def test_defaults_converge_to_the_reference_on_a_short_window(short_bench):
     """Over the first 6 s (approach, engagement, the circle under way) the 2.5 ms defaults
     agree with the 1 ms reference within the tolerances (seeded: the same numbers every run)."""
@@ -52,6 +54,7 @@ def test_defaults_converge_to_the_reference_on_a_short_window(short_bench):
         assert abs(defaults["metrics"][key] - reference["metrics"][key]) <= tolerance
 
 
+@pytest.mark.slow
 def test_convergence_names_a_broken_tolerance(short_bench):
     """A difference beyond a tolerance is reported with the metric and the tolerance."""
     defaults, reference = short_bench

@@ -29,6 +29,9 @@ from drake_polish.systems.dc_motor import (
 )
 from drake_polish.systems.motor_velocity_smc import MotorVelocitySmc, MotorVelocitySmcConfig
 
+# Section 5's study runs (every method over the inertia and sinusoid profiles).
+pytestmark = pytest.mark.slow
+
 DIAGRAMS = pathlib.Path(__file__).resolve().parents[1] / "diagrams"
 INERTIA_FILE = DIAGRAMS / "dc_motor_inertia.yaml"
 SINUSOID_FILE = DIAGRAMS / "dc_motor_sinusoid.yaml"

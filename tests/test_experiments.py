@@ -9,6 +9,9 @@ from drake_polish.experiments.run import run_polishing_scenario
 from drake_polish.scenario import load_polishing_scenario
 from drake_polish.systems.ground_truth import GroundTruthView
 
+# Full-length and long closed-loop runs of the shipped scenarios: minutes.
+pytestmark = pytest.mark.slow
+
 
 def run(name, tmp_path_factory, duration=None):
     scenario = load_polishing_scenario(scenarios_dir() / f"{name}.yaml")

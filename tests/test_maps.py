@@ -96,6 +96,7 @@ def _reduced(sweep):
 
 
 @pytest.mark.parametrize("name", MAP_SWEEPS)
+@pytest.mark.slow
 def test_each_map_sweep_writes_its_map_and_table(name, tmp_path):
     """Each shipped map sweep, reduced to 4 runs of 1.5 s, writes map.md (its table, one
     row per law or configuration) and plots/map.png; `drake-polish map DIR` rewrites them

@@ -358,6 +358,7 @@ def _open(chrome, path: Path):
     browser.wait_for(chrome, "return document.readyState === 'complete'")
 
 
+@pytest.mark.slow
 def test_browser_run_page_loads_every_image_and_shows_status_and_metrics(chrome, short_run):
     _open(chrome, short_run / "index.html")
     images = chrome.execute_script(
@@ -378,6 +379,7 @@ def test_browser_run_page_loads_every_image_and_shows_status_and_metrics(chrome,
     assert frame.get_attribute("src").endswith("/recording.html") and frame.is_displayed()
 
 
+@pytest.mark.slow
 def test_browser_recording_draws_the_scene_and_replays_the_run(chrome, short_run):
     """recording.html (Drake's Meshcat.StaticHtml()) keeps its three.js viewer in the global
     `viewer`; browser.meshcat_image pauses its Animator, seeks a time and renders the

@@ -189,6 +189,7 @@ def test_a_users_obj_surface_becomes_a_shell(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("suffix", [".obj", ".vtk"])
+@pytest.mark.slow
 def test_a_scenario_with_a_users_mesh_file_engages_on_it(suffix, tmp_path):
     """A user's part beside the scenario file (named relative to it): a cylinder R 0.8 m as
     a surface .obj or a tetrahedral .vtk; the computed start, the approach and Level 1's

@@ -91,6 +91,7 @@ def test_uniformity_figures():
     assert figures["coverage_pct"] == 100.0
 
 
+@pytest.mark.slow
 def test_the_grid_conserves_what_the_pressure_field_removes(stroke):
     """A straight stroke without pad motion: the map's volume is k_p ∫ Σ p·A·|v_t| dt over
     the contact surface's faces within 1 %, and ≈ k_p ∫ F_n·|v| dt (F_n the pressure field's
@@ -136,6 +137,7 @@ def test_a_symmetric_stroke_leaves_a_symmetric_profile():
     assert wide.max() - wide.min() == pytest.approx(0.043, abs=0.0021)
 
 
+@pytest.mark.slow
 def test_the_simulated_strokes_profile_spans_the_face(stroke):
     """The simulated stroke's profile across: as wide as the face; its slope across is the
     face's residual tilt (0.2° about x under the torque constraints' switching, ±7 % of the
@@ -149,6 +151,7 @@ def test_the_simulated_strokes_profile_spans_the_face(stroke):
     assert profile[inside].min() > 0.75 * profile[inside].max()
 
 
+@pytest.mark.slow
 def test_halving_the_grid_keeps_the_volume(stroke, tmp_path):
     metrics, _, _ = stroke
     (tmp_path / "line.csv").write_text("x, y\n-0.05, 0.0\n0.05, 0.0\n")
@@ -160,6 +163,7 @@ def test_halving_the_grid_keeps_the_volume(stroke, tmp_path):
                                                           rel=0.01)
 
 
+@pytest.mark.slow
 def test_a_rotary_pad_at_rest_removes_in_proportion_to_the_radius(tmp_path):
     """The tool pressed at a point with the pad spinning at 600 rpm: the sliding speed is ω·r,
     the pressure uniform under the level face, so the depth grows linearly with the radius

@@ -32,6 +32,7 @@ def short_asg_run(tmp_path_factory):
     return out, metrics
 
 
+@pytest.mark.slow
 def test_results_folder_holds_every_output(short_asg_run):
     """metrics.json (every key), log.npz, the four plots, recording.html, diagram.dot."""
     out, metrics = short_asg_run
@@ -49,6 +50,7 @@ def test_results_folder_holds_every_output(short_asg_run):
     assert not list(out.parent.glob(".asg.*"))  # the temporary folder was renamed
 
 
+@pytest.mark.slow
 def test_log_has_every_signal_of_the_figures(short_asg_run):
     """log.npz: φ, σ, gain, F, p, p_ref, q and q̇c, contact, plate pose and support."""
     out, _ = short_asg_run
@@ -62,6 +64,7 @@ def test_log_has_every_signal_of_the_figures(short_asg_run):
         assert log[name].shape == (rows, n), name
 
 
+@pytest.mark.slow
 def test_closed_loop_converges_to_the_reference_force(short_asg_run):
     """After engagement the filtered Fz holds -15 N (RMS error < 1 N, never off contact)."""
     _, metrics = short_asg_run
@@ -71,6 +74,7 @@ def test_closed_loop_converges_to_the_reference_force(short_asg_run):
     assert metrics["tilt_max_deg"] < 2.0
 
 
+@pytest.mark.slow
 def test_recording_is_self_contained_and_shows_the_robot_moving(short_asg_run):
     """recording.html loads nothing from the network and animates the arm and the tool."""
     out, _ = short_asg_run
@@ -88,6 +92,7 @@ def test_recording_is_self_contained_and_shows_the_robot_moving(short_asg_run):
         assert np.ptp(positions[:, 2]) > 0.005  # it came down to the plate
 
 
+@pytest.mark.slow
 def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
     """The default camera looks at the tool's start from CAMERA_FROM_TARGET, far enough
     back for the whole arm (Meshcat's camera position is in its y-up frame: (x, z, -y))."""
@@ -104,6 +109,7 @@ def test_the_recording_opens_on_the_tool_and_the_part(short_asg_run):
                                atol=0.02)
 
 
+@pytest.mark.slow
 def test_meshcat_serves_the_run_live_and_holds_it_until_ctrl_c(tmp_path, capsys):
     """--meshcat: the URL printed, the viewer still serving after the run (the results
     already written), Ctrl-C closes it as a normal exit."""
@@ -116,20 +122,31 @@ def test_meshcat_serves_the_run_live_and_holds_it_until_ctrl_c(tmp_path, capsys)
     served = []
 
     def look_then_interrupt():
-        for _ in range(300):
-            if (tmp_path / "live" / "metrics.json").is_file():
-                break
-            threading.Event().wait(0.1)
-        url = re.search(r"(http://localhost:\d+)", capsys.readouterr().err)
-        with urllib.request.urlopen(url.group(1), timeout=5) as page:
-            served.append(page.status)
-        os.kill(os.getpid(), signal.SIGINT)
+        err = ""
+        try:
+            # Until the run is written and the viewer held (a loaded machine takes a while;
+            # an interrupt before the hold would end the run, not the hold).
+            for _ in range(6000):
+                err += capsys.readouterr().err
+                if "holds the run" in err:
+                    break
+                threading.Event().wait(0.1)
+            url = re.search(r"(http://localhost:\d+)", err)
+            with urllib.request.urlopen(url.group(1), timeout=30) as page:
+                served.append(page.status)
+        finally:  # whatever happened, end the hold: a failed look must not hang the suite
+            os.kill(os.getpid(), signal.SIGINT)
+    # A process started in the background by a shell ignores SIGINT: Ctrl-C's handler, as
+    # in a terminal, for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     watcher = threading.Thread(target=look_then_interrupt)
     watcher.start()
     assert main(["run", "comparison_asg", "--duration", "0.4", "--meshcat",
                  "--realtime-rate", "0", "--out", str(tmp_path / "live")]) == 0
     watcher.join()
+    signal.signal(signal.SIGINT, previous)
     assert served == [200]
+    assert (tmp_path / "live" / "metrics.json").is_file()
     assert "Meshcat: closed" in capsys.readouterr().err
     assert (tmp_path / "live" / "recording.html").stat().st_size > 10_000
     assert main(["run", "comparison_asg", "--meshcat", "--realtime-rate", "-1",
@@ -145,6 +162,7 @@ def _short(seed=7, duration=4.0, **faults):
     return scenario, duration
 
 
+@pytest.mark.slow
 def test_same_seed_gives_the_same_metrics(tmp_path):
     """Two runs with one seed agree on every metric but the wall-clock ones."""
     results = []
@@ -162,6 +180,7 @@ def test_same_seed_gives_the_same_metrics(tmp_path):
     assert other["force_rms_error_N"] != results[0]["force_rms_error_N"]
 
 
+@pytest.mark.slow
 def test_an_aborted_run_writes_everything_up_to_the_abort(tmp_path):
     """A broken sensor cable at 3.5 s: status aborted, reason and t_abort, every output written,
     logs through the safe stop, and the command brought to zero."""
@@ -182,6 +201,7 @@ def test_an_aborted_run_writes_everything_up_to_the_abort(tmp_path):
     assert np.abs(log["qdot_sent"][:, after]).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_the_printed_level1_sign_diverges_with_this_sensor(tmp_path):
     """With eq. (27) as printed (sign +1) and drake_polish's sensor convention the force runs
     away from Fz,ref instead of converging (so the sign flip is needed, not cosmetic)."""
@@ -204,6 +224,7 @@ def _raise_at(monkeypatch, t_fail, error):
     monkeypatch.setattr(HomeConfigurationTask, "_calc_b", failing)
 
 
+@pytest.mark.slow
 def test_a_run_that_raises_is_failed_keeps_its_results_and_raises(tmp_path, monkeypatch):
     """An exception mid-run is not an abort: status "failed" with the error's line, every
     output up to it written, and the error raised again for the caller."""
@@ -220,6 +241,7 @@ def test_a_run_that_raises_is_failed_keeps_its_results_and_raises(tmp_path, monk
     assert np.load(out / "log.npz")["time"][-1] <= 1.0
 
 
+@pytest.mark.slow
 def test_ctrl_c_is_interrupted_and_keeps_the_results(tmp_path, monkeypatch):
     """Ctrl-C mid-run: status "interrupted", results kept, KeyboardInterrupt raised again."""
     _raise_at(monkeypatch, 0.5, KeyboardInterrupt())
@@ -233,6 +255,7 @@ def test_ctrl_c_is_interrupted_and_keeps_the_results(tmp_path, monkeypatch):
     assert "interrupted by the user" in metrics["reason"]
 
 
+@pytest.mark.slow
 def test_cli_exit_status_tells_a_bug_from_bad_input(tmp_path, monkeypatch, capsys):
     """A bug exits 1 with its traceback; Ctrl-C exits 130; bad input exits 2 (see
     test_scenario.py)."""

@@ -44,12 +44,13 @@ def test_the_fuzzer_reaches_every_part_of_the_schema():
     assert len(LEAVES) > 100
 
 
-def _fuzz(values_per_key: int, seed: int) -> int:
-    """For every leaf key, `values_per_key` of the bad values (seeded); loading, checking
-    and preparing either succeed or raise a DrakePolishError."""
+def _fuzz(values_per_key: int, seed: int, every: int = 1) -> int:
+    """For every `every`-th leaf key (from a seeded offset), `values_per_key` of the bad
+    values (seeded); loading, checking and preparing either succeed or raise a
+    DrakePolishError."""
     rng = np.random.default_rng(seed)
     tried = 0
-    for path in LEAVES:
+    for path in LEAVES[int(rng.integers(every))::every]:
         for value in rng.choice(len(BAD_VALUES), size=values_per_key, replace=False):
             data = yaml.safe_load(yaml.safe_dump(DEFAULT))
             _set(data, path, BAD_VALUES[int(value)])
@@ -61,6 +62,12 @@ def _fuzz(values_per_key: int, seed: int) -> int:
     return tried
 
 
+def test_a_bad_value_at_every_fourth_key_is_refused_as_a_user_error():
+    """The fast loop's share: a quarter of the keys, one value each."""
+    assert _fuzz(1, seed=0, every=4) >= len(LEAVES) // 4
+
+
+@pytest.mark.slow
 def test_a_bad_value_at_every_key_is_refused_as_a_user_error():
     assert _fuzz(1, seed=0) == len(LEAVES)
 

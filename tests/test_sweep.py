@@ -105,6 +105,7 @@ def finished_sweep(tmp_path_factory):
     return path, out, summary
 
 
+@pytest.mark.slow
 def test_sweep_writes_every_run_and_every_column(finished_sweep):
     """Four completed rows, one column per axis, run, status, reason, the scalar metrics,
     the gain's min/max/final and each phase's metrics; a folder per run with metrics.json
@@ -134,6 +135,7 @@ def test_sweep_writes_every_run_and_every_column(finished_sweep):
     assert gains["FSG"] == 0.0 and gains["ASG"] > 0.0
 
 
+@pytest.mark.slow
 def test_existing_folder_is_refused_without_resume_or_force(finished_sweep, capsys):
     """A second sweep into the same folder: exit 2, one line, the runs untouched."""
     path, out, _ = finished_sweep
@@ -144,6 +146,7 @@ def test_existing_folder_is_refused_without_resume_or_force(finished_sweep, caps
     assert (out / "runs.csv").read_text() == before
 
 
+@pytest.mark.slow
 def test_resume_runs_nothing_when_done_and_only_what_is_missing(finished_sweep):
     """--resume with every run finished runs none; with one run folder deleted, only it."""
     path, out, _ = finished_sweep
@@ -191,6 +194,7 @@ def separate_cluster():
     cluster.close()
 
 
+@pytest.mark.slow
 def test_scheduler_option_runs_on_an_existing_cluster(tmp_path, separate_cluster):
     """--scheduler submits to a cluster the sweep did not start, through the same path."""
     cluster, _ = separate_cluster
@@ -202,6 +206,7 @@ def test_scheduler_option_runs_on_an_existing_cluster(tmp_path, separate_cluster
     assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
 
 
+@pytest.mark.slow
 def test_a_killed_worker_loses_no_run(tmp_path, separate_cluster):
     """One worker process killed while the sweep runs: its task is retried on another
     worker and every run completes."""
@@ -248,7 +253,8 @@ def test_shipped_sweep_loads_and_checks():
     ("hand_drift_band", 27),
     ("asg_variants", 75), ("unmodeled_dynamics", 72), ("lift_rate", 9),
     ("operator_push", 12), ("tilted_starts", 7), ("curved_parts", 11),
-    ("part_resolution", 30)])
+    ("part_resolution", 30), ("raster_spacing", 6), ("removal_by_law", 15),
+    ("removal_spacing", 6)])
 def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
     """Every sweep in diagrams/sweeps/ resolves to its grid and each run is a valid
     scenario (nothing is simulated)."""
@@ -266,9 +272,11 @@ def test_every_sweep_file_is_in_the_list_above():
                      "force_laws_faults_ride_through", "hand_disturbance",
                      "hand_disturbance_baselines", "hand_disturbance_late_lift",
                      "hand_drift_band", "asg_variants", "unmodeled_dynamics", "lift_rate", "operator_push",
-                     "tilted_starts", "curved_parts", "part_resolution"}
+                     "tilted_starts", "curved_parts", "part_resolution", "raster_spacing",
+                     "removal_by_law", "removal_spacing"}
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_finished_runs_and_resume_continues(tmp_path):
     """SIGINT to `drake-polish sweep` while it runs: exit 130, every finished run kept
     (folder and row), and --resume runs only the rest."""

@@ -243,6 +243,7 @@ def test_a_user_mesh_that_cannot_serve_is_refused(tmp_path):
         prepare_polishing_scenario(scenario, str(tmp_path / "holed.yaml"))
 
 
+@pytest.mark.slow
 def test_a_short_raster_run_reports_the_path_done_and_its_coverage(tmp_path):
     """20 s of raster_flat: the tool engages, runs onto the first pass and follows it; the
     metrics say how much of the path was done, the coverage so far, the path phase; the

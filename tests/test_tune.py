@@ -58,6 +58,7 @@ def _tune(tmp_path, sampler="tpe", trials=30, combine="max"):
     return load_tune(path)
 
 
+@pytest.mark.slow
 def test_a_quadratic_stand_in_is_found_in_a_few_trials(tmp_path):
     tune = _tune(tmp_path)
     out = tmp_path / "study"
@@ -74,6 +75,7 @@ def test_a_quadratic_stand_in_is_found_in_a_few_trials(tmp_path):
         assert (out / name).is_file(), name
 
 
+@pytest.mark.slow
 def test_best_yaml_is_a_scenario_that_loads_with_the_best_parameters(tmp_path):
     tune = _tune(tmp_path, trials=6)
     out = tmp_path / "study"
@@ -86,6 +88,7 @@ def test_best_yaml_is_a_scenario_that_loads_with_the_best_parameters(tmp_path):
     assert 0.001 <= scenario.controller.switching_gain.mu <= 0.1
 
 
+@pytest.mark.slow
 def test_a_killed_study_resumes_without_losing_a_run(tmp_path):
     """The study in a process killed mid-trial (SIGKILL): --resume tells or asks again the
     trial it left running, reuses every run on disk, and ends with the trials asked for."""
