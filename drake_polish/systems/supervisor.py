@@ -35,6 +35,11 @@ class AbortReason(enum.IntEnum):
     NONFINITE_COMMAND = 9
     NOT_FOLLOWING = 10
     NOT_REENGAGED = 11
+    # The bridge's watchdogs (drake_polish.bridge): a robot without commands, a controller
+    # without fresh inputs, a controller that cannot keep its period.
+    COMMAND_TIMEOUT = 12
+    STALE_INPUT = 13
+    OVERRUN = 14
 
     @property
     def message(self) -> str:
@@ -54,6 +59,10 @@ ABORT_MESSAGES = {
     AbortReason.NONFINITE_COMMAND: "non-finite joint velocity command",
     AbortReason.NOT_FOLLOWING: "joints not following the command (a collision?)",
     AbortReason.NOT_REENGAGED: "contact lost and not regained",
+    AbortReason.COMMAND_TIMEOUT: "no joint velocity command received in time (the station "
+                                 "stopped the arm)",
+    AbortReason.STALE_INPUT: "wrench or arm state too old (the controller stopped)",
+    AbortReason.OVERRUN: "the controller missed its deadlines (too many late ticks in a row)",
 }
 
 # The status output: aborted (0/1), reason (an AbortReason), t_abort (s), retracting (0/1).
