@@ -35,6 +35,9 @@ def resolve_scenario(name: str) -> Path:
 
 
 def cmd_run(args) -> int:
+    if args.split or args.inject or args.max_late is not None:
+        from drake_polish.bridge.split import cmd_run_split
+        return cmd_run_split(args)
     from drake_polish.experiments.batch import run_batch
     from drake_polish.experiments.output import check_file_target, check_target, run_targets
     from drake_polish.experiments.report import is_comparison_table, write_comparison
@@ -196,6 +199,16 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_station(args) -> int:
+    from drake_polish.bridge.split import station_main
+    return station_main(args)
+
+
+def cmd_controller(args) -> int:
+    from drake_polish.bridge.controller_side import controller_main
+    return controller_main(args)
+
+
 def cmd_design(args) -> int:
     from drake_polish.design_cli import run_design
     return run_design(args)
@@ -279,6 +292,17 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--jobs", type=int, metavar="N",
                      help="scenarios run at once, one worker process each (default: one per "
                           "core, at most one per scenario)")
+    run.add_argument("--split", action="store_true",
+                     help="run the station and the controller as two processes on loopback, "
+                          "paced at wall-clock time (one scenario; adds bridge.json; see "
+                          "docs/bridge.md)")
+    run.add_argument("--inject", action="append", metavar="FAULT",
+                     help="with --split, a fault on the bridge: drop:wrench:0.1, "
+                          "delay:status:0.05, stop:command:T, kill:controller:T, "
+                          "stall:controller:T:S (repeatable)")
+    run.add_argument("--max-late", type=int, metavar="K",
+                     help="with --split, late ticks in a row that stop the controller "
+                          "(OVERRUN; default 5)")
     run.set_defaults(func=cmd_run)
     sweep = sub.add_parser(
         "sweep", help="run a grid of scenario variants on Dask",
@@ -337,6 +361,23 @@ def make_parser() -> argparse.ArgumentParser:
                     help="the seven joint angles (rad), right_j0 ... right_j6 (required)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
     fk.set_defaults(func=cmd_fk)
+    station = sub.add_parser(
+        "station", help="the simulated station alone, serving a controller process",
+        description="The simulated station alone, paced at wall-clock time: it publishes "
+                    "the arm state and the wrench at the sensor's rate and applies the last "
+                    "joint-velocity command received (docs/bridge.md).",
+        epilog=_examples("drake-polish station comparison_asg --serve 127.0.0.1:7700 "
+                         "--out results/asg_station"))
+    from drake_polish.bridge.args import add_controller_arguments, add_station_arguments
+    add_station_arguments(station)
+    station.set_defaults(func=cmd_station)
+    controller = sub.add_parser(
+        "controller", help="the controller alone, against a station or a robot",
+        description="The controller diagram alone at its period, against `drake-polish "
+                    "station` (it loads none of the simulator; docs/bridge.md).",
+        epilog=_examples("drake-polish controller comparison_asg --station 127.0.0.1:7700"))
+    add_controller_arguments(controller)
+    controller.set_defaults(func=cmd_controller)
     design = sub.add_parser(
         "design", help="Section 6: propose or check control parameters",
         epilog=_examples("drake-polish design --f-fc 73 --f-rc 30",
