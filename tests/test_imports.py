@@ -22,17 +22,25 @@ SIMULATOR = ("drake_polish.station", "drake_polish.part", "drake_polish.start",
              "drake_polish.scenario", "drake_polish.diagram", "drake_polish.experiments",
              "drake_polish.cli", "drake_polish.systems.plate_support",
              "drake_polish.systems.ft_sensor", "drake_polish.systems.ground_truth",
-             "drake_polish.systems.dc_motor", "drake_polish.systems.motor_velocity_smc")
+             "drake_polish.systems.dc_motor", "drake_polish.systems.motor_velocity_smc",
+             "drake_polish.bridge.station_side", "drake_polish.bridge.split")
 # The layers, lowest first: a module may import its own layer's and lower layers' only.
 LAYERS = [
     ("drake_polish.errors", "drake_polish.model_paths", "drake_polish.core"),
     ("drake_polish.systems", "drake_polish.cell", "drake_polish.config_io"),
     ("drake_polish.part", "drake_polish.start", "drake_polish.station",
      "drake_polish.controller", "drake_polish.kinematics", "drake_polish.design_cli",
-     "drake_polish.toolpath"),
+     "drake_polish.toolpath", "drake_polish.robots",
+     # The bridge's controller side sits beside the controller ...
+     "drake_polish.bridge.args", "drake_polish.bridge.wire", "drake_polish.bridge.stats",
+     "drake_polish.bridge.inject", "drake_polish.bridge.pacing",
+     "drake_polish.bridge.messages", "drake_polish.bridge.systems",
+     "drake_polish.bridge.controller_side"),
     ("drake_polish.scenario",),
-    ("drake_polish.diagram",),
-    ("drake_polish.experiments",),
+    # ... its station side beside the diagram, ...
+    ("drake_polish.diagram", "drake_polish.bridge.station_side"),
+    # ... and the split runner (and the package) with the experiments.
+    ("drake_polish.experiments", "drake_polish.bridge"),
     ("drake_polish.cli",),
 ]
 

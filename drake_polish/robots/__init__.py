@@ -1,0 +1,1 @@
+"""Adapters from the bridge to real robots (optional extras; see docs/bridge.md)."""
