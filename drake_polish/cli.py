@@ -299,7 +299,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--inject", action="append", metavar="FAULT",
                      help="with --split, a fault on the bridge: drop:wrench:0.1, "
                           "delay:status:0.05, stop:command:T, kill:controller:T, "
-                          "stall:controller:T:S (repeatable)")
+                          "stall:controller:T:S, slow:controller:T:S (repeatable)")
     run.add_argument("--max-late", type=int, metavar="K",
                      help="with --split, late ticks in a row that stop the controller "
                           "(OVERRUN; default 5)")

@@ -18,7 +18,7 @@ def add_station_arguments(parser):
     parser.add_argument("--inject", action="append", default=[], metavar="FAULT",
                         help="inject a fault on what this process sends or on itself: "
                              "drop:wrench:0.1, delay:status:0.05, stop:wrench:T, "
-                             "kill:station:T, stall:station:T:S (repeatable)")
+                             "kill:station:T, stall:station:T:S, slow:station:T:S (repeatable)")
     parser.add_argument("--wait", type=float, default=60.0, metavar="S",
                         help="how long to wait for a controller (default 60 s)")
     parser.add_argument("--out", metavar="DIR",
@@ -33,14 +33,23 @@ def add_station_arguments(parser):
 def add_controller_arguments(parser):
     parser.add_argument("scenario", metavar="SCENARIO",
                         help="a scenario file or the name of a shipped one")
-    parser.add_argument("--station", required=True, metavar="HOST:PORT",
+    parser.add_argument("--station", metavar="HOST:PORT",
                         help="the station's address (drake-polish station --serve)")
+    parser.add_argument("--sawyer", metavar="HOST:PORT",
+                        help="instead of a station, a Sawyer's rosbridge server (the [sawyer] "
+                             "extra; never run on a robot: read docs/bridge.md first)")
+    parser.add_argument("--wrench-topic", metavar="TOPIC",
+                        help="with --sawyer, the force sensor's WrenchStamped topic (default "
+                             "the authors' /netft_data_192_168_1_11)")
+    parser.add_argument("--sensor-period", type=float, metavar="S",
+                        help="with --sawyer, the force sensor's period (default 0.01 s)")
     parser.add_argument("--duration", type=float, metavar="S",
                         help="stop sooner than the station's duration")
     parser.add_argument("--inject", action="append", default=[], metavar="FAULT",
                         help="inject a fault on what this process sends or on itself: "
                              "drop:command:0.1, delay:log:0.05, stop:command:T, "
-                             "kill:controller:T, stall:controller:T:S (repeatable)")
+                             "kill:controller:T, stall:controller:T:S, "
+                             "slow:controller:T:S (repeatable)")
     parser.add_argument("--max-late", type=int, default=DEFAULT_MAX_LATE, metavar="K",
                         help=f"late ticks in a row that stop the controller with OVERRUN "
                              f"(default {DEFAULT_MAX_LATE})")

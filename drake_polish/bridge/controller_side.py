@@ -274,12 +274,15 @@ class ControllerOptions:
 
 
 def run_controller(scenario: ControllerScenario, options: ControllerOptions,
-                   stream=sys.stderr) -> dict:
+                   stream=sys.stderr, link=None) -> dict:
     """Runs the controller process to its end; returns its report (bridge.json's
-    controller part) and writes it to options.report if given."""
+    controller part) and writes it to options.report if given. link: what to talk over
+    (default a UdpLink to options.station; drake_polish.robots.sawyer.SawyerLink for a
+    Sawyer)."""
     faults = SendFaults(parse_faults(options.inject), "controller", scenario.seed + 1)
-    host, port = wire.parse_address(options.station)
-    link = wire.UdpLink((host, 0), peer=(host, port), send_filter=faults.decide)
+    if link is None:
+        host, port = wire.parse_address(options.station)
+        link = wire.UdpLink((host, 0), peer=(host, port), send_filter=faults.decide)
     try:
         return _run(scenario, options, faults, link, stream)
     finally:
@@ -498,15 +501,41 @@ def controller_main(args, stream=sys.stderr) -> int:
         raise UsageError(f"{args.phase_ms} must be a number of ms in [0, 1000)",
                          key="--phase-ms", value=args.phase_ms)
     parse_faults(args.inject)
+    if (args.station is None) == (args.sawyer is None):
+        raise UsageError("give one of --station HOST:PORT (drake-polish station) and "
+                         "--sawyer HOST:PORT (a Sawyer's rosbridge)", key="--station")
+    if args.station is None and args.inject:
+        raise UsageError("--inject is the UDP bridge's (--station)", key="--inject")
+    if args.station is not None and (args.wrench_topic or args.sensor_period):
+        raise UsageError("--wrench-topic and --sensor-period go with --sawyer",
+                         key="--wrench-topic" if args.wrench_topic else "--sensor-period")
+    address = args.station or args.sawyer
+    key = "--station" if args.station else "--sawyer"
     try:
-        wire.parse_address(args.station)
+        host, port = wire.parse_address(address)
     except ValueError as e:
-        raise UsageError(str(e), key="--station", value=args.station) from e
+        raise UsageError(str(e), key=key, value=address) from e
     scenario = load_controller_scenario(resolve_scenario_file(args.scenario))
-    report = run_controller(scenario, ControllerOptions(
-        station=args.station, duration=args.duration, inject=list(args.inject),
+    options = ControllerOptions(
+        station=address, duration=args.duration, inject=list(args.inject),
         max_late=args.max_late, wait=args.wait, report=args.report,
-        phase=args.phase_ms * 1e-3), stream)
+        phase=args.phase_ms * 1e-3)
+    link = None
+    if args.sawyer:
+        from drake_polish.robots import sawyer
+        period = args.sensor_period or sawyer.DEFAULT_SENSOR_PERIOD
+        if not (period > 0 and math.isfinite(period)):
+            raise UsageError(f"{period} must be a finite number > 0 s", key="--sensor-period",
+                             value=period)
+        check_rates(scenario, period)
+        try:
+            link = sawyer.SawyerLink(host, port, args.wrench_topic or sawyer.DEFAULT_WRENCH_TOPIC,
+                                     sensor_period=period,
+                                     duration=args.duration or scenario.duration)
+        except ImportError as e:
+            raise UsageError(f"--sawyer needs roslibpy: pip install drake_polish[sawyer] ({e})",
+                             key="--sawyer") from e
+    report = run_controller(scenario, options, stream, link)
     deadlines = report["deadlines"]["lateness_ms"]
     print(f"controller: {report['status']}"
           + (f" ({report['reason']}: {report['reason_message']})" if report["reason"] != "NONE"

@@ -5,8 +5,11 @@
     stop:STREAM:T            send nothing more on the stream from run time T (s)
     kill:PROCESS:T           the process kills itself (SIGKILL: no clean-up, no last words)
                              at run time T (s)
-    stall:PROCESS:T:SECONDS  the process's loop sleeps that long at run time T (s): late
-                             deadlines, for the overrun watchdog
+    stall:PROCESS:T:SECONDS  the process's loop sleeps that long once, at run time T (s): a
+                             hiccup
+    slow:PROCESS:T:SECONDS   from run time T on, every iteration of the loop takes that much
+                             longer (s): a process that cannot keep its period (for the
+                             overrun watchdog)
 
 STREAM: status, wrench (the station sends them), command, log (the controller sends them).
 PROCESS: station, controller. Run time: the station's simulated time, the controller's
@@ -21,8 +24,9 @@ from typing import List, Optional, Sequence
 from drake_polish.bridge.wire import STREAMS
 from drake_polish.errors import UsageError
 
-KINDS = ("drop", "delay", "stop", "kill", "stall")
+KINDS = ("drop", "delay", "stop", "kill", "stall", "slow")
 PROCESSES = ("station", "controller")
+TIMED = ("stall", "slow")     # the kinds with a time and a duration
 SENDER = {"status": "station", "wrench": "station", "command": "controller",
           "log": "controller"}
 
@@ -45,7 +49,7 @@ class Fault:
         return STREAMS.get(self.target)
 
     def spec(self) -> str:
-        tail = f":{self.duration:g}" if self.kind == "stall" else ""
+        tail = f":{self.duration:g}" if self.kind in TIMED else ""
         return f"{self.kind}:{self.target}:{self.value:g}{tail}"
 
 
@@ -55,15 +59,16 @@ def parse_fault(text: str) -> Fault:
 
     def bad(reason):
         return UsageError(f"{text!r} {reason} (e.g. drop:wrench:0.1, delay:status:0.05, "
-                          f"stop:wrench:5, kill:controller:3, stall:controller:2:0.2)",
+                          f"stop:wrench:5, kill:controller:3, stall:controller:2:0.2, "
+                          f"slow:controller:2:0.025)",
                           key="--inject", value=text)
     if len(parts) < 3 or parts[0] not in KINDS:
         raise bad(f"is not KIND:TARGET:VALUE with KIND one of {', '.join(KINDS)}")
     kind, target = parts[0], parts[1]
-    targets = PROCESSES if kind in ("kill", "stall") else tuple(STREAMS)
+    targets = PROCESSES if kind in ("kill",) + TIMED else tuple(STREAMS)
     if target not in targets:
         raise bad(f"targets {target!r}: {kind} takes one of {', '.join(targets)}")
-    if len(parts) != (4 if kind == "stall" else 3):
+    if len(parts) != (4 if kind in TIMED else 3):
         raise bad("has the wrong number of fields")
     try:
         numbers = [float(p) for p in parts[2:]]
@@ -74,7 +79,7 @@ def parse_fault(text: str) -> Fault:
         raise bad("drops a fraction that is not in [0, 1]")
     if any(not (v >= 0 and v < float("inf")) for v in numbers):
         raise bad("needs finite values >= 0")
-    return Fault(kind, target, value, numbers[1] if kind == "stall" else 0.0)
+    return Fault(kind, target, value, numbers[1] if kind in TIMED else 0.0)
 
 
 def parse_faults(texts: Sequence[str]) -> List[Fault]:
@@ -111,11 +116,13 @@ class SendFaults:
         return any(f.kind == "kill" and self.run_time >= f.value for f in self.faults)
 
     def stall_due(self) -> float:
-        """Seconds to sleep now (0: none); each stall happens once."""
+        """Seconds to sleep now (0: none): each stall once, each slowing every time."""
         total = 0.0
         for fault in self.faults:
             if fault.kind == "stall" and fault not in self._stalled \
                     and self.run_time >= fault.value:
                 self._stalled.add(fault)
+                total += fault.duration
+            elif fault.kind == "slow" and self.run_time >= fault.value:
                 total += fault.duration
         return total

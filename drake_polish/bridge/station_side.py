@@ -29,6 +29,7 @@ log) and ends.
 
 import dataclasses
 import json
+import math
 import os
 import signal
 import sys
@@ -245,6 +246,7 @@ def _serve(scenario, prepared, options, faults, link, stream) -> StationOutcome:
     pacer = Pacer(time.monotonic(), h, tolerance=h / 2)
     last_command = pacer.start
     latched_at, ended_by, t_last_command = None, None, None
+    t_bye = math.inf
     steps = int(round(duration / h))
     pending_commands = []
     j = 0
@@ -264,7 +266,9 @@ def _serve(scenario, prepared, options, faults, link, stream) -> StationOutcome:
         for d in datagrams:
             if d.channel in wire.CONTROL:
                 if d.channel == wire.BYE:
-                    ended_by = "controller"
+                    # The controller's last tick: run to its time (a late station may not
+                    # be there yet), then end.
+                    t_bye = min(t_bye, float(wire.read_control(d.payload).get("t", t)))
                 continue
             if d.channel in streams:
                 streams[d.channel].add(d.seq, d.sent, d.arrived, d.read)
@@ -289,6 +293,8 @@ def _serve(scenario, prepared, options, faults, link, stream) -> StationOutcome:
             events.append({"side": "station", "reason": "COMMAND_TIMEOUT", "t": t,
                            "silent_s": since, "last_command_t": t_last_command})
             link.send_control(wire.EVENT, events[-1])
+        if t >= t_bye - 1e-9:
+            ended_by = "controller"
         if j >= steps or ended_by is not None or (
                 latched_at is not None and t - latched_at >= LINGER - 1e-9):
             break

@@ -42,17 +42,20 @@ class WrenchPlayback(LeafSystem):
     up to t is given the sample of time k·h - L·h, or, if that one has not come (dropped,
     late), holds the last sample given; samples older than their slot are skipped. L, the
     buffer's delay in sensor periods, is the smallest lag (the period of the tick minus the
-    newest sample's time) seen over the last `window` ticks: 0 while the samples come on
+    newest sample's time) seen over the last `window` ticks (over those since the first
+    sample, at the start): 0 while the samples come on
     time, so that the filter sees exactly the sensor's samples, each at its own time, as in
     one process; a stream delayed by a fixed time is played back whole, that much later,
-    once L has followed it (within `window` ticks, holding meanwhile); a sample late once
-    is skipped, not allowed to delay all that follow. Samples never go back in time.
+    once L has followed it (within `window` ticks, holding meanwhile: 4 ticks, 80 ms, are
+    less than the supervisor's stale-sensor rule needs to see a held reading settle and
+    stop changing); a sample late once is skipped, not allowed to delay all that follow.
+    Samples never go back in time.
 
     Output port: wrench (6): the sample given to the sensor period of the context's time
     (the samples are the loop's, so the port depends on time only).
     """
 
-    def __init__(self, lcm, channel: str, sensor_period: float, window: int = 25):
+    def __init__(self, lcm, channel: str, sensor_period: float, window: int = 4):
         super().__init__()
         self._h = float(sensor_period)
         self._window = collections.deque(maxlen=int(window))
@@ -109,10 +112,9 @@ class WrenchPlayback(LeafSystem):
             self._given[self._next_index] = self._last
             self._given.pop(self._next_index - 64, None)
             self._next_index += 1
-        lag = max(0, int(round((t - self.newest_time) / h))) if np.isfinite(
-            self.newest_time) else 0
-        self._window.append(lag)
-        self.lag = min(self._window)
+        if np.isfinite(self.newest_time):   # from the first sample on
+            self._window.append(max(0, int(round((t - self.newest_time) / h))))
+            self.lag = min(self._window)
         self.max_lag = max(self.max_lag, self.lag)
 
     def _calc(self, context, output):

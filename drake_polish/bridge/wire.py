@@ -5,9 +5,10 @@ fingerprint included):
 
     magic  "DPB1"             4 bytes
     seq    uint32             per channel, from 0, one more for every datagram sent on it
-    sent   float64            time.monotonic() of the sender when it handed the datagram
-                              to the socket (s): one clock for both processes on one
-                              machine, so that receive - sent is the one-way latency
+    sent   float64            time.monotonic() of the sender when its loop sent the message
+                              (s; a datagram held back by an injected delay keeps that
+                              time): one clock for both processes on one machine, so that
+                              receive - sent is the one-way latency
     nchan  uint8, channel     the LCM channel name (ASCII, at most 255 bytes)
     payload                   the rest
 
@@ -207,9 +208,10 @@ class UdpLink:
             self.dropped_on_purpose[channel] += 1
             return
         if delay > 0:
+            # Held (a delayed stream): stamped now, so that its latency shows the delay.
             self._held_count += 1
             heapq.heappush(self._held, (now + delay, self._held_count, channel,
-                                        (seq, payload)))
+                                        (seq, payload, now)))
             return
         self._transmit(channel, seq, payload)
 
@@ -225,11 +227,11 @@ class UdpLink:
         """Sends the held (delayed) datagrams that are due."""
         now = self.clock()
         while self._held and self._held[0][0] <= now:
-            _, _, channel, (seq, payload) = heapq.heappop(self._held)
-            self._transmit(channel, seq, payload)
+            _, _, channel, (seq, payload, stamp) = heapq.heappop(self._held)
+            self._transmit(channel, seq, payload, stamp)
 
-    def _transmit(self, channel, seq, payload):
-        data = encode(channel, seq, self.clock(), payload)
+    def _transmit(self, channel, seq, payload, stamp=None):
+        data = encode(channel, seq, self.clock() if stamp is None else stamp, payload)
         try:
             self.sock.sendto(data, self.peer)
             self.sent[channel] += 1
