@@ -320,22 +320,22 @@ def _run(scenario, options, faults, link, stream) -> dict:
     # Start: forget the handshake's samples, ask the station to start its clock, and take
     # the first arm state after that as tick 0's.
     link.poll()
+    scheduling = raise_priority()
     link.send_control(wire.START, {"pid": os.getpid()})
-    first = _first_status(link, options.wait)
+    first, pending = _first_status(link, options.wait)
     # The diagram's clock is the station's, shifted by a whole number of periods (none with
     # drake-polish station, whose clock starts at START); tick 0 is due PHASE after the
-    # samples of its time arrive (the first one received says when that is).
+    # samples of its time arrive (the first one received says when that is: the kernel's
+    # receive time, which does not depend on when this process got to read it).
     t_first = decode_status(first.payload)[0]
     t_offset = math.floor(t_first / T + 1e-9) * T
     built.playback.time_offset = t_offset
     streams = {wire.STATUS: StreamStats("status"), wire.WRENCH: StreamStats("wrench")}
     newest = {wire.STATUS: 0.0}
-    pending = [first]
-    scheduling = raise_priority()
-    pacer = Pacer(first.read - (t_first - t_offset) + options.phase, T,
+    pacer = Pacer(first.arrived - (t_first - t_offset) + options.phase, T,
                   tolerance=T / 4)
     ticks = int(round(duration / T))
-    events, tick_work, status_on_time = [], [], 0
+    events, tick_work, status_on_time, status_ages = [], [], 0, []
     frozen_at, frozen_reason, station_ended = None, None, False
     t_stop = duration
     supervisor_abort = None
@@ -373,6 +373,7 @@ def _run(scenario, options, faults, link, stream) -> dict:
                 lcm.Publish(d.channel, d.payload)
             lcm.HandleSubscriptions(0)
             built.status_subscriber.ExecuteForcedEvents(subscriber_context)
+            status_ages.append(t - newest[wire.STATUS])
             if abs(newest[wire.STATUS] - t) < 1e-9:
                 status_on_time += 1
             # The watchdogs (the first to fire latches; the diagram is frozen from then on).
@@ -442,6 +443,7 @@ def _run(scenario, options, faults, link, stream) -> dict:
         "q_initial": [float(v) for v in q_initial],
         "time_offset_s": t_offset,
         "status_on_time_fraction": status_on_time / max(1, k + 1),
+        "status_age_ms": _summary_ms(status_ages, (1, 50, 99)),
         "deadlines": pacer.lateness.summary(),
         "tick_work_ms": _summary_ms(tick_work),
         "controller_tick_us_median": timer.median_us(),
@@ -458,24 +460,26 @@ def _run(scenario, options, faults, link, stream) -> dict:
     return report
 
 
-def _first_status(link, wait) -> wire.Datagram:
+def _first_status(link, wait):
+    """The first arm state after START, and everything received with it (in order)."""
     deadline = time.monotonic() + wait
     while time.monotonic() < deadline:
-        for d in link.poll():
+        received = link.poll()
+        for i, d in enumerate(received):
             if d.channel == wire.STATUS:
-                return d
+                return d, received[i:]
             if d.channel == wire.BYE:
                 raise HandshakeError("the station ended before the run started")
         time.sleep(0.0001)
     raise HandshakeError(f"the station did not start within {wait:g} s")
 
 
-def _summary_ms(values):
+def _summary_ms(values, points=(50, 99)):
     values = np.asarray(values)
-    if not values.size:
-        return {"p50": None, "p99": None, "max": None}
-    return {"p50": float(np.percentile(values, 50) * 1e3),
-            "p99": float(np.percentile(values, 99) * 1e3), "max": float(values.max() * 1e3)}
+    out = {f"p{p}": float(np.percentile(values, p) * 1e3) if values.size else None
+           for p in points}
+    out["max"] = float(values.max() * 1e3) if values.size else None
+    return out
 
 
 # ---------------------------------------------------------------------------------------
