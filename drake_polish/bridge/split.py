@@ -352,6 +352,9 @@ def bridge_summary(outcome: Optional[StationOutcome], controller: Optional[dict]
 
 def cmd_run_split(args, stream=sys.stderr) -> int:
     """`run SCENARIO --split`: one scenario, its folder (--out, default results/NAME)."""
+    if not args.split:
+        raise UsageError("--inject and --max-late are for a split run: add --split",
+                         key="--inject" if args.inject else "--max-late")
     if len(args.scenarios) != 1:
         raise UsageError("--split runs one scenario (the station and the controller "
                          "processes of it)", key="--split")
