@@ -8,7 +8,6 @@ package map names drake_models' URL).
 """
 
 import json
-import os
 import subprocess
 import sys
 import time
@@ -28,7 +27,12 @@ from drake_polish.systems.supervisor import AbortReason, SupervisorStatus
 ROOT = Path(__file__).resolve().parents[1]
 T, H = 0.02, 0.0025
 
-os.environ["DRAKE_ALLOW_NETWORK"] = "package_map"
+
+
+@pytest.fixture(autouse=True)
+def no_network_but_the_bridge(monkeypatch):
+    """This module's tests (and the processes they start) with Drake's networking off."""
+    monkeypatch.setenv("DRAKE_ALLOW_NETWORK", "package_map")
 
 
 # ---------------------------------------------------------------------------------------
