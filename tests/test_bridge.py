@@ -300,6 +300,7 @@ def _event(bridge, reason):
     return events[0]
 
 
+@pytest.mark.slow
 def test_split_run_writes_the_results_folder_and_measures_drops(tmp_path):
     metrics, bridge, log = split(tmp_path, "drop:wrench:0.1")
     folder = tmp_path / "run"
@@ -323,6 +324,7 @@ def test_split_run_writes_the_results_folder_and_measures_drops(tmp_path):
     assert 0.05 < bridge["wrench_playback"]["held"] / 1200 < 0.15
 
 
+@pytest.mark.slow
 def test_killed_controller_leaves_the_station_at_rest_within_150_ms(tmp_path):
     metrics, bridge, log = split(tmp_path, "kill:controller:1.5")
     event = _event(bridge, "COMMAND_TIMEOUT")
@@ -343,6 +345,7 @@ def test_killed_controller_leaves_the_station_at_rest_within_150_ms(tmp_path):
     assert status[0] == 1 and status[1] == AbortReason.COMMAND_TIMEOUT
 
 
+@pytest.mark.slow
 def test_killed_station_stops_the_controller_with_stale_input(tmp_path):
     metrics, bridge, _ = split(tmp_path, "kill:station:1.5")
     event = _event(bridge, "STALE_INPUT")
@@ -352,6 +355,7 @@ def test_killed_station_stops_the_controller_with_stale_input(tmp_path):
     assert metrics["status"] == "failed" and "STALE_INPUT" in metrics["reason"]
 
 
+@pytest.mark.slow
 def test_a_stopped_stream_fires_stale_input_within_its_timeout(tmp_path):
     metrics, bridge, log = split(tmp_path, "stop:wrench:1.0", duration=2.0)
     event = _event(bridge, "STALE_INPUT")
@@ -363,6 +367,7 @@ def test_a_stopped_stream_fires_stale_input_within_its_timeout(tmp_path):
     assert np.all(log["qdot_applied"][:, after] == 0)
 
 
+@pytest.mark.slow
 def test_overrun_stops_the_controller_after_max_late_ticks(tmp_path):
     metrics, bridge, _ = split(tmp_path, "slow:controller:1.0:0.025", duration=2.0)
     event = _event(bridge, "OVERRUN")
@@ -375,6 +380,7 @@ def test_overrun_stops_the_controller_after_max_late_ticks(tmp_path):
     assert [e["reason"] for e in bridge["watchdog_events"]][0] == "OVERRUN"
 
 
+@pytest.mark.slow
 def test_a_delayed_stream_is_measured_and_played_back_whole(tmp_path):
     metrics, bridge, _ = split(tmp_path, "delay:wrench:0.03", duration=2.0)
     assert metrics["status"] == "completed"
