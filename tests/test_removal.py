@@ -44,9 +44,10 @@ def stroke(tmp_path_factory):
 
 def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
     lattice = face_lattice(0.043, 0.001)
-    assert lattice.shape == (44 * 44, 2) and np.allclose(lattice.mean(axis=0), 0.0)
-    assert np.abs(lattice).max() == pytest.approx(0.043 / 2 - 0.043 / 88)
-    assert np.abs(lattice).min() == pytest.approx(0.043 / 88)  # none on the centre lines
+    points = lattice.points
+    assert points.shape == (44 * 44, 2) and np.allclose(points.mean(axis=0), 0.0)
+    assert np.abs(points).max() == pytest.approx(0.043 / 2 - 0.043 / 88)
+    assert np.abs(points).min() == pytest.approx(0.043 / 88)  # none on the centre lines
     # A right triangle of 10 x 20 mm, a sliver of 20 mm by 0.01 mm, and a strip seen edge on
     # (vertical): the first's area is shared by its points, the other two are sampled at
     # their centroids; the points' weights are barycentric.
@@ -65,6 +66,15 @@ def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
     x, y = inside[:, 0], inside[:, 1]
     assert (x >= 0).all() and (y >= 0).all() and (x / 0.01 + y / 0.02 <= 1 + 1e-9).all()
     assert patch_samples(np.zeros((0, 3, 3)), np.zeros((0, 3, 2)), lattice)[0].size == 0
+    # A square fanned about an inner point: every lattice point exactly once, whatever
+    # triangle its edge belongs to.
+    c, h = np.array([0.003, -0.002, 0.0]), 0.0215
+    corners = np.array([[-h, -h, 0], [h, -h, 0], [h, h, 0], [-h, h, 0]])
+    fan = np.array([[c, corners[k], corners[(k + 1) % 4]] for k in range(4)])
+    owner, weights, shares = patch_samples(fan, fan[..., :2], lattice)
+    sampled = np.einsum("mk,mkd->md", weights, fan[owner])[:, :2]
+    assert len(owner) == 44 * 44 and shares.sum() == pytest.approx(0.043 ** 2, rel=1e-12)
+    assert len(np.unique(np.round(sampled / 1e-7).astype(int), axis=0)) == 44 * 44
 
 
 def test_the_deposit_keeps_every_amount_even_past_the_edge():
@@ -127,7 +137,7 @@ def test_a_symmetric_stroke_leaves_a_symmetric_profile():
     lattice = face_lattice(0.043, 0.001)
     for x in np.arange(-0.05, 0.05, 0.0004):
         moved = triangles + [x, 0.0, 0.0]
-        owner, weights, shares = patch_samples(moved, moved[..., :2], lattice + [x, 0.0])
+        owner, weights, shares = patch_samples(moved, moved[..., :2] - [x, 0.0], lattice)
         points = np.einsum("mk,mkd->md", weights, moved[owner])
         deposit(volume, -0.2, -0.2, 0.002, points[:, :2], shares)
     y = -0.2 + (np.arange(200) + 0.5) * 0.002

@@ -16,6 +16,7 @@ into the slivers a box mesh clipped by the face makes; the face's own lattice ne
 two thousand.)
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -23,58 +24,87 @@ import numpy as np
 TOOL_MOTIONS = ("none", "rotary", "orbital")
 
 
-def face_lattice(side: float, spacing: float) -> np.ndarray:
-    """The centres (m x 2, m) of the square cells, at most `spacing` wide, that tile a
-    square face of `side` centred on the origin: the points the patch is sampled at. Their
-    count along a side is even, so that none lies on the face's centre lines (where the
-    patch's fan of triangles often splits: a point on an edge goes to one side only)."""
+@dataclasses.dataclass(frozen=True)
+class FaceLattice:
+    """The centres of the n x n square cells that tile a square face of `side` (m) centred
+    on the origin: the points a patch is sampled at (n even, so that none lies on the
+    face's centre lines, where the patch's fan of triangles often splits)."""
+    side: float
+    n: int
+
+    @property
+    def pitch(self) -> float:
+        return self.side / self.n
+
+    @property
+    def first(self) -> float:
+        """The first centre's coordinate (x and y)."""
+        return -0.5 * self.side + 0.5 * self.pitch
+
+    @property
+    def points(self) -> np.ndarray:
+        """All centres (n² x 2, m), row by row."""
+        c = self.first + np.arange(self.n) * self.pitch
+        X, Y = np.meshgrid(c, c)
+        return np.column_stack([X.ravel(), Y.ravel()])
+
+
+def face_lattice(side: float, spacing: float) -> FaceLattice:
+    """The lattice of cells at most `spacing` wide over a square face of `side`."""
     n = max(1, int(math.ceil(side / spacing - 1e-9)))
-    n += n % 2
-    c = (np.arange(n) + 0.5) * side / n - 0.5 * side
-    X, Y = np.meshgrid(c, c)
-    return np.column_stack([X.ravel(), Y.ravel()])
+    return FaceLattice(float(side), n + n % 2)
 
 
-def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, points_xy: np.ndarray):
+def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLattice):
     """Where a patch is sampled: (triangle of each sample [m], barycentric weights [m, 3],
     area share [m]).
 
     triangles [t, 3, 3] (any frame) and plane_xy [t, 3, 2] (the same corners on the face's
-    plane); points_xy [k, 2] the face's lattice on that plane. A lattice point samples the
-    first triangle it lies in; a triangle's area is shared equally by its points, and one
-    that holds none (a sliver, or a strip of the face's side seen edge on) is sampled at
-    its centroid with all of it: the shares sum to the patch's area exactly."""
+    plane, where the lattice lies). Each triangle takes the lattice points inside it, found
+    row by row (scan lines, half open in x and y, so that a point on an edge two triangles
+    share goes to one of them); the sampled triangles' area is shared equally by their
+    points (a symmetric patch deposits symmetrically), and a triangle that holds none (a
+    sliver, or a strip of the face's side seen edge on) is sampled at its centroid with all
+    of its area: the shares sum to the patch's area exactly."""
     count = len(triangles)
     if count == 0:
         return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
     area = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
                                          triangles[:, 2] - triangles[:, 0]), axis=1)
-    a, e1, e2 = plane_xy[:, 0], plane_xy[:, 1] - plane_xy[:, 0], plane_xy[:, 2] - plane_xy[:, 0]
+    h, n = lattice.pitch, lattice.n
+    U = (plane_xy - lattice.first) / h  # lattice units: the points at 0 .. n-1
+    j0 = np.clip(np.ceil(U[..., 1].min(axis=1)), 0, n).astype(int)
+    j1 = np.clip(np.ceil(U[..., 1].max(axis=1)), 0, n).astype(int)
+    rows = np.maximum(j1 - j0, 0)
+    tri = np.repeat(np.arange(count), rows)
+    j = j0[tri] + np.arange(len(tri)) - np.repeat(np.cumsum(rows) - rows, rows)
+    # Each row's span in x: where it crosses the triangle's edges (half open in y).
+    P = U[tri]
+    Q = np.roll(P, -1, axis=1)
+    y = j[:, None].astype(float)
+    crosses = ((P[..., 1] <= y) & (y < Q[..., 1])) | ((Q[..., 1] <= y) & (y < P[..., 1]))
+    dy = np.where(crosses, Q[..., 1] - P[..., 1], 1.0)
+    x = P[..., 0] + (y - P[..., 1]) * (Q[..., 0] - P[..., 0]) / dy
+    i0 = np.clip(np.ceil(np.where(crosses, x, np.inf).min(axis=1)), 0, n)
+    i1 = np.clip(np.ceil(np.where(crosses, x, -np.inf).max(axis=1)), 0, n)
+    i0 = np.where(np.isfinite(i0), i0, 0).astype(int)
+    span = np.maximum(np.where(np.isfinite(i1), i1, 0).astype(int) - i0, 0)
+    owner = np.repeat(tri, span)
+    i = np.repeat(i0, span) + np.arange(len(owner)) - np.repeat(np.cumsum(span) - span, span)
+    j = np.repeat(j, span)
+    # Barycentric weights of the points in their triangles (on the plane).
+    px, py = lattice.first + i * h, lattice.first + j * h
+    a = plane_xy[owner, 0]
+    e1, e2 = plane_xy[owner, 1] - a, plane_xy[owner, 2] - a
     det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    usable = np.abs(det) > 1e-14  # m²: a triangle seen edge on holds no lattice point
-    safe = np.where(usable, det, 1.0)
-    # The barycentric coordinates are affine in the point: (l1, l2) = M [x, y, 1]ᵀ for
-    # each triangle, one matrix product over the whole lattice.
-    c1, c2 = e2[:, 1] / safe, -e2[:, 0] / safe
-    c3, c4 = -e1[:, 1] / safe, e1[:, 0] / safe
-    M = np.concatenate([np.column_stack([c1, c2, -(a[:, 0] * c1 + a[:, 1] * c2)]),
-                        np.column_stack([c3, c4, -(a[:, 0] * c3 + a[:, 1] * c4)])])
-    L = M @ np.vstack([points_xy.T, np.ones(len(points_xy))])
-    l1, l2 = L[:count], L[count:]
-    eps = 1e-12
-    inside = (l1 >= -eps) & (l2 >= -eps) & (l1 + l2 <= 1 + eps) & usable[:, None]
-    hit = inside.any(axis=0)
-    owner = np.argmax(inside[:, hit], axis=0)
-    k = np.flatnonzero(hit)
-    b1, b2 = l1[owner, k], l2[owner, k]
+    dx, dy = px - a[:, 0], py - a[:, 1]
+    b1 = (dx * e2[:, 1] - dy * e2[:, 0]) / det
+    b2 = (e1[:, 0] * dy - e1[:, 1] * dx) / det
     held = np.bincount(owner, minlength=count)
     empty = np.flatnonzero(held == 0)
     owners = np.concatenate([owner, empty])
     weights = np.concatenate([np.column_stack([1.0 - b1 - b2, b1, b2]),
                               np.full((len(empty), 3), 1.0 / 3.0)])
-    # Every lattice point carries the same share (the sampled triangles' area over their
-    # points: a symmetric patch deposits symmetrically, whichever triangle an edge point
-    # went to), an empty triangle all of its own.
     sampled = float(area[held > 0].sum())
     shares = np.concatenate([np.full(len(owner), sampled / max(len(owner), 1)), area[empty]])
     return owners, weights, shares

@@ -196,11 +196,12 @@ class RemovalAccumulator(LeafSystem):
         return None
 
     def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._state).get_value().copy()
+        # Updated in place: the update's state starts as a copy of the context's, and the
+        # map is large (a 1 mm grid over the plate: 160,000 cells).
+        x = discrete_state.get_mutable_value(self._state)
         patch = self._patch(context)
         if patch is None:
             x[-2:] = 0.0
-            discrete_state.set_value(self._state, x)
             return EventStatus.Succeeded()
         triangles, tri_face, tri_pressure, centroids, normals, areas, pressures = patch
         poses = self._poses.Eval(context)
@@ -226,7 +227,6 @@ class RemovalAccumulator(LeafSystem):
         totals = x[self._size:self._size + len(TOTALS)]
         totals += [amounts.sum(), face_volume * self._dt, force * self._dt, self._dt]
         x[-2:] = [amounts.sum() / self._dt, force]
-        discrete_state.set_value(self._state, x)
         return EventStatus.Succeeded()
 
     def _sliding(self, points_W, normals_W, poses, velocities, X_WT, t):
