@@ -227,7 +227,7 @@ def cmd_bench(args) -> int:
         from drake_polish.experiments.output import check_file_target
         check_file_target(Path(args.json), args.force, is_bench_json)
     print(main_bench(names, args.duration, args.window, args.json, args.readme,
-                     parallel=not args.serial))
+                     parallel=not args.serial, removal=args.removal))
     return 0
 
 
@@ -387,13 +387,17 @@ def make_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser(
         "bench", help="speed and accuracy of the defaults beside a 1 ms reference",
         epilog=_examples("drake-polish bench                       # comparison_asg",
-                         "drake-polish bench comparison_fsg comparison_asg --duration 30"))
+                         "drake-polish bench comparison_fsg comparison_asg --duration 30",
+                         "drake-polish bench raster_flat --removal --duration 60"))
     bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                        help="scenario files or shipped names (default: comparison_asg)")
     bench.add_argument("--duration", type=float, metavar="S",
                        help="simulated seconds (default: the scenario's)")
     bench.add_argument("--window", type=float, default=10.0, metavar="S",
                        help="seconds of the instrumented run that splits a step (default 10)")
+    bench.add_argument("--removal", action="store_true",
+                       help="the scenario with its removal map and without it (what the "
+                            "map costs), instead of beside the 1 ms reference")
     bench.add_argument("--json", metavar="FILE", help="also write the measurements to FILE")
     bench.add_argument("--force", action="store_true",
                        help="replace an earlier bench's --json file")

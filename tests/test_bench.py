@@ -9,11 +9,11 @@ import json
 import pytest
 
 from drake_polish.experiments.bench import (README_BEGIN, README_END, TOLERANCES, bench, convergence,
-                                report, write_into_readme)
+                                pace_quarters, report, write_into_readme)
 from drake_polish.cli import main
 
 FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
-          "wall_per_step_us", "split_us", "profiled_window_s", "metrics"}
+          "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal"}
 SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
 
 
@@ -42,6 +42,22 @@ def test_bench_reports_every_field_for_both_configurations(short_bench):
                   "plant", "ft_sensor", "plate_support", "controller", "force RMS error",
                   "tilt RMS", "XY RMS error", "contact losses", "Convergence tolerances"):
         assert label in text, label
+
+
+def test_the_removal_report_gives_its_cost_and_its_pace_early_and_late():
+    """bench --removal's table from two runs' fields: the cost per step and the pace over
+    the first and last quarter (a pace that grows shows)."""
+    def run(label, per_step, removal_us, slope_late):
+        pace = [[0.5 * k, 0.5 * k * (1.0 if k < 30 else slope_late)] for k in range(1, 41)]
+        return {"label": label, "duration": 20.0, "real_time_factor": 2.0,
+                "wall_per_step_us": per_step, "split_us": {"removal": removal_us},
+                "pace": pace, "removal": label == "removal on"}
+    on, off = run("removal on", 1150.0, 150.0, 1.2), run("removal off", 1000.0, 0.0, 1.0)
+    first, last = pace_quarters(on)
+    assert first == pytest.approx(1.0) and last > 1.1
+    text = report("raster_flat", [on, off])
+    assert "+15.0%" in text and "| 150 |" in text and "first / last quarter" in text
+    assert pace_quarters({"pace": [[0.5, 0.1]]}) == (None, None)
 
 
 @pytest.mark.slow

@@ -120,6 +120,10 @@ def test_the_grid_conserves_what_the_pressure_field_removes(stroke):
     t = log["time"]
     speed = np.linalg.norm(np.gradient(xy, t, axis=1), axis=0)
     force = log["removal_rate"][1]
+    # The pressure field's normal force is the press itself (against the sensor's
+    # reference: Fz,ref = 15 N), an independent check of the triangles read.
+    engaged = log["engaged"][0] > 0
+    assert np.median(force[engaged]) == pytest.approx(15.0, rel=0.05)
     dt = np.diff(t, prepend=t[0])
     assert 1e-9 * np.sum(force * speed * dt) * 1e9 == pytest.approx(figures["volume_mm3"],
                                                                    rel=0.01)

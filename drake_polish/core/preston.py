@@ -75,7 +75,11 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     U = (plane_xy - lattice.first) / h  # lattice units: the points at 0 .. n-1
     j0 = np.clip(np.ceil(U[..., 1].min(axis=1)), 0, n).astype(int)
     j1 = np.clip(np.ceil(U[..., 1].max(axis=1)), 0, n).astype(int)
-    rows = np.maximum(j1 - j0, 0)
+    # A triangle seen edge on (or degenerate) holds no point: its rounding could put one
+    # on its line.
+    e1, e2 = plane_xy[:, 1] - plane_xy[:, 0], plane_xy[:, 2] - plane_xy[:, 0]
+    seen = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]) > 1e-6 * h * h
+    rows = np.where(seen, np.maximum(j1 - j0, 0), 0)
     tri = np.repeat(np.arange(count), rows)
     j = j0[tri] + np.arange(len(tri)) - np.repeat(np.cumsum(rows) - rows, rows)
     # Each row's span in x: where it crosses the triangle's edges (half open in y).

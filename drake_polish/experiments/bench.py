@@ -16,6 +16,12 @@ core): the current defaults, and the reference, the same scenario at a 1 ms plan
 
 The instrumentation (wrappers around the systems' callbacks and pydrake's InputPort.Eval)
 is installed only in the profiling run's process and only while it builds and runs.
+
+With `removal=True` (`drake-polish bench --removal`) the two configurations are instead the
+scenario with its removal map (its `process:`, or the defaults of ProcessConfig) and
+without it, both at the default step: what the map costs, its own time per step, and the
+pace (wall seconds per simulated second) over the first and the last quarter of each run,
+so that a cost that grows with the run's length shows.
 """
 
 import collections
@@ -47,6 +53,7 @@ PROFILED = {
                        ["_evaluate", "_calc_generalized_forces", "_calc_state",
                         "_calc_forces"])],
     "ground_truth": [("drake_polish.systems.ground_truth", "GroundTruth", ["_calc"])],
+    "removal": [("drake_polish.systems.removal", "RemovalAccumulator", ["_update"])],
 }
 CONTROLLER_MODULES = ["kinematics", "force_task", "sliding_mode_task", "pi_force_task",
                       "admittance_force_task", "switching_gain_adapter", "reference",
@@ -66,6 +73,8 @@ class BenchRun:
     split_us: Dict[str, float]
     profiled_window_s: float
     metrics: dict
+    pace: List[List[float]] = dataclasses.field(default_factory=list)  # [t, wall] per chunk
+    removal: Optional[bool] = None  # None: as the scenario has it
 
 
 def _resolve(name: str) -> Path:
@@ -137,8 +146,10 @@ def _self_time_profile(totals: Dict[str, float], calls: Dict[str, int]):
 
 
 def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Optional[float],
-               profile_window: float) -> dict:
-    """One configuration, in its own process: the clean run, then the instrumented window."""
+               profile_window: float, removal: Optional[bool] = None) -> dict:
+    """One configuration, in its own process: the clean run, then the instrumented window.
+    removal: True adds the scenario's removal map (ProcessConfig's defaults if it has
+    none), False takes it away, None leaves the scenario as it is."""
     import os
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from pydrake.common import RandomGenerator
@@ -147,11 +158,19 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
     from drake_polish.experiments.run import polishing_metrics, simulate_polishing
     from drake_polish.scenario import load_polishing_scenario
     from drake_polish.systems.timing import TickTimer
+    from drake_polish.systems.removal import ProcessConfig
     scenario = load_polishing_scenario(path)
     if plant_step is not None:
         scenario.station.plant.time_step = plant_step
+    if removal is True and scenario.process is None:
+        scenario.process = ProcessConfig()
+    elif removal is False:
+        scenario.process = None
     duration = scenario.duration if duration is None else duration
-    result = simulate_polishing(scenario, duration, progress_stream=None)
+    pace, wall0 = [], time.perf_counter()
+    result = simulate_polishing(
+        scenario, duration, progress_stream=None,
+        on_chunk=lambda t: pace.append([t, time.perf_counter() - wall0]))
     metrics = polishing_metrics(scenario, result, path, duration=duration)
     h = scenario.station.plant.time_step
 
@@ -179,7 +198,8 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
     # The wrappers' own cost (measured below) is taken out of each category and of the total.
     split = {category: max(0.0, totals[category] - calls[category] * overhead["inside"])
              / steps * 1e6 for category in
-             ("ft_sensor", "plate_support", "ground_truth", "controller")}
+             ("ft_sensor", "plate_support", "ground_truth", "removal", "controller")
+             if category != "removal" or scenario.process is not None}
     total = (wall - sum(calls.values()) * overhead["whole"]) / steps * 1e6
     split = {"plant": total - sum(split.values()), **split}
     # The instrumented run is slower than the clean one; its proportions are kept and
@@ -190,7 +210,8 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
                    real_time_factor=result.real_time_factor,
                    controller_tick_us_median=result.controller_tick_us_median,
                    wall_per_step_us=1e6 * result.wall_time_s / (duration / h),
-                   split_us=split, profiled_window_s=window, metrics=metrics)
+                   split_us=split, profiled_window_s=window, metrics=metrics, pace=pace,
+                   removal=removal)
     return dataclasses.asdict(run)
 
 
@@ -226,12 +247,17 @@ def _wrapper_overhead() -> Dict[str, float]:
 
 def bench(scenario: str = "comparison_asg", duration: Optional[float] = None,
           profile_window: float = 10.0, reference_step: float = REFERENCE_STEP,
-          parallel: bool = True) -> List[dict]:
-    """[defaults, reference] of one scenario (dicts of BenchRun fields)."""
+          parallel: bool = True, removal: bool = False) -> List[dict]:
+    """[defaults, reference] of one scenario (dicts of BenchRun fields); with removal,
+    [removal on, removal off]."""
     path = str(_resolve(scenario))
-    jobs = [(path, "defaults", None, duration, profile_window),
-            (path, f"reference ({reference_step * 1e3:g} ms)", reference_step, duration,
-             profile_window)]
+    if removal:
+        jobs = [(path, "removal on", None, duration, profile_window, True),
+                (path, "removal off", None, duration, profile_window, False)]
+    else:
+        jobs = [(path, "defaults", None, duration, profile_window),
+                (path, f"reference ({reference_step * 1e3:g} ms)", reference_step, duration,
+                 profile_window)]
     if not parallel:
         return [_bench_one(*job) for job in jobs]
     context = multiprocessing.get_context("spawn")
@@ -268,8 +294,45 @@ def _sections(dm, rm):
             yield dp["name"], dp, rp
 
 
+def pace_quarters(run: dict):
+    """(first, last): wall seconds per simulated second over the run's first and last
+    quarter (from its chunks), or (None, None) for a run too short to tell."""
+    pace = run.get("pace") or []
+    if len(pace) < 8:
+        return None, None
+    t = [p[0] for p in pace]
+    w = [p[1] for p in pace]
+    q = len(pace) // 4
+    first = (w[q] - w[0]) / (t[q] - t[0])
+    last = (w[-1] - w[-1 - q]) / (t[-1] - t[-1 - q])
+    return first, last
+
+
+def removal_report(name: str, runs: List[dict]) -> str:
+    """A Markdown report of one scenario's [removal on, removal off] runs."""
+    on, off = runs
+    cost = on["wall_per_step_us"] / off["wall_per_step_us"] - 1 if off["wall_per_step_us"] \
+        else None
+    lines = [f"**{name}**, removal on and off ({on['duration']:g} s, one process each, side "
+             f"by side)", "",
+             "| | removal on | removal off | on / off |", "|---|---|---|---|",
+             f"| real-time factor | {on['real_time_factor']:.2f} | "
+             f"{off['real_time_factor']:.2f} | |",
+             f"| wall time per plant step (µs) | {on['wall_per_step_us']:.0f} | "
+             f"{off['wall_per_step_us']:.0f} | {format_cell(cost, '{:+.1%}')} |",
+             f"| · the removal map's own (µs per step) | "
+             f"{on['split_us'].get('removal', 0.0):.0f} | | |"]
+    (f1, l1), (f2, l2) = pace_quarters(on), pace_quarters(off)
+    if f1 is not None and f2 is not None:
+        lines.append(f"| wall s per simulated s, first / last quarter | {f1:.3f} / {l1:.3f} "
+                     f"| {f2:.3f} / {l2:.3f} | |")
+    return "\n".join(lines) + "\n"
+
+
 def report(name: str, runs: List[dict]) -> str:
     """A Markdown report of one scenario's [defaults, reference] runs."""
+    if runs[0].get("removal") is True:
+        return removal_report(name, runs)
     d, r = runs
     ratio = (d["real_time_factor"] / r["real_time_factor"]) if r["real_time_factor"] else None
     lines = [f"**{name}** ({d['duration']:g} s; plant step {d['plant_step'] * 1e3:g} ms "
@@ -331,11 +394,12 @@ def is_bench_json(path: Path) -> bool:
 
 
 def main_bench(scenarios: List[str], duration: Optional[float], profile_window: float,
-               json_path: Optional[str], readme: Optional[str], parallel: bool = True) -> str:
+               json_path: Optional[str], readme: Optional[str], parallel: bool = True,
+               removal: bool = False) -> str:
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""
     parts, data = [], {}
     for name in scenarios:
-        runs = bench(name, duration, profile_window, parallel=parallel)
+        runs = bench(name, duration, profile_window, parallel=parallel, removal=removal)
         data[name] = runs
         parts.append(report(name, runs))
     text = "\n".join(parts)

@@ -166,7 +166,8 @@ class _Outcome:
     error: Optional[BaseException] = None
 
 
-def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
+def _advance(simulator, built, scenario, duration, progress, chunk,
+             on_chunk=None) -> _Outcome:
     """Runs the simulator to `duration`, or on through the safe stop after an abort."""
     context = simulator.get_mutable_context()
     supervisor = built.supervisor
@@ -179,6 +180,8 @@ def _advance(simulator, built, scenario, duration, progress, chunk) -> _Outcome:
         while context.get_time() < t_stop - 1e-9:
             simulator.AdvanceTo(min(t_stop, context.get_time() + chunk))
             progress.update(context.get_time())
+            if on_chunk is not None:
+                on_chunk(context.get_time())
             status = SupervisorStatus(status_port.Eval(supervisor_context))
             if outcome.t_abort is None and status.aborted:
                 # Run on until the safe stop has ended, so that it is in the logs.
@@ -202,13 +205,15 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
                        meshcat=None, progress_stream=STDERR,
                        chunk: float = 0.5, live: bool = False,
                        realtime_rate: float = 0.0,
-                       prepared: Optional[PreparedScenario] = None) -> SimulationResult:
+                       prepared: Optional[PreparedScenario] = None,
+                       on_chunk=None) -> SimulationResult:
     """Builds and simulates `scenario`; returns what it produced. Raises only for a scenario
     that cannot be built (a failed or interrupted simulation is a result, with its error).
 
     live: the meshcat shows the run as it goes (else it only records it, which is cheaper);
     realtime_rate: the simulator's target pace (0: as fast as it goes); prepared: the
-    scenario prepared (prepare_polishing_scenario), done here if not given."""
+    scenario prepared (prepare_polishing_scenario), done here if not given; on_chunk: called
+    with the simulated time after every chunk (the bench's pace)."""
     duration = scenario.duration if duration is None else duration
     built = build_polishing(scenario, meshcat, prepared)
     simulator = Simulator(built.diagram)
@@ -223,7 +228,7 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     timer = TickTimer(scenario.controller.period)
     wall0 = time.perf_counter()
     with timer.installed():
-        outcome = _advance(simulator, built, scenario, duration, progress, chunk)
+        outcome = _advance(simulator, built, scenario, duration, progress, chunk, on_chunk)
     wall = time.perf_counter() - wall0
     progress.finish(context.get_time())
     if meshcat is not None:

@@ -183,16 +183,15 @@ class RemovalAccumulator(LeafSystem):
         output.SetFromVector(context.get_discrete_state(self._state).get_value()[-2:])
 
     def _patch(self, context) -> Optional[Tuple]:
-        """(triangles [t, 3, 3] world, pressure per triangle, normal per triangle, face of each
-        triangle, areas and pressures and centroids and normals per face) of the tool-part
-        contact surface, or None without contact."""
+        """(triangles [t, 3, 3] world, the pressure at their corners [t, 3]) of the
+        tool-part contact surface, or None without contact."""
         query = self._query.Eval(context)
         surfaces, _ = query.ComputeContactSurfacesWithFallback(
             HydroelasticContactRepresentation.kPolygon)
         for surface in surfaces:
             ids = {surface.id_M(), surface.id_N()}
             if ids & self._tool_ids and ids & self._part_ids:
-                return _faces(surface)
+                return _triangles(surface)
         return None
 
     def _update(self, context, discrete_state):
@@ -203,27 +202,34 @@ class RemovalAccumulator(LeafSystem):
         if patch is None:
             x[-2:] = 0.0
             return EventStatus.Succeeded()
-        triangles, tri_face, tri_pressure, centroids, normals, areas, pressures = patch
+        triangles, tri_pressure = patch
         poses = self._poses.Eval(context)
         velocities = self._velocities.Eval(context)
         X_WP = poses[self._part_index]
         X_WT = poses[self._tool_index] @ self._X_ToolTcp
         R_WT, p_WT = X_WT.rotation().matrix(), X_WT.translation()
+        # Each triangle's normal (its sign does not matter: only the normal component of
+        # the velocity is removed) and area.
+        cross = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+        double_area = np.linalg.norm(cross, axis=1)
+        normals = cross / np.where(double_area > 0, double_area, 1.0)[:, None]
         plane_xy = ((triangles - p_WT) @ R_WT)[..., :2]
         owner, weights, shares = patch_samples(triangles, plane_xy, self._lattice)
         flat = np.einsum("mk,mkd->md", weights, triangles[owner])
         pressure = np.einsum("mk,mk->m", weights, tri_pressure[owner])
-        v_t = self._sliding(flat, normals[tri_face[owner]], poses, velocities, X_WT,
-                            context.get_time())
+        t = context.get_time()
+        v_t = self._sliding(flat, normals[owner], poses, velocities, X_WT, t)
         amounts = (self._k * self._dt) * pressure * np.linalg.norm(v_t, axis=1) * shares
         xy = X_WP.inverse().multiply(flat.T).T[:, :2]
         volume = x[:self._size].reshape(self._grid.ny, self._grid.nx)
         deposit(volume, self._grid.x0, self._grid.y0, self._grid.cell, xy, amounts)
-        # The faces' own sum, evaluated at their centroids: what the deposit must conserve
-        # for a patch whose sliding speed is uniform.
-        v_c = self._sliding(centroids, normals, poses, velocities, X_WT, context.get_time())
-        face_volume = self._k * float(np.sum(pressures * areas * np.linalg.norm(v_c, axis=1)))
-        force = float(np.sum(pressures * areas))
+        # The triangles' own sum, evaluated at their centroids (the pressure is linear over
+        # each): what the deposit must conserve for a patch whose sliding speed is uniform.
+        area = 0.5 * double_area
+        p_c = tri_pressure.mean(axis=1)
+        v_c = self._sliding(triangles.mean(axis=1), normals, poses, velocities, X_WT, t)
+        face_volume = self._k * float(np.sum(p_c * area * np.linalg.norm(v_c, axis=1)))
+        force = float(np.sum(p_c * area))
         totals = x[self._size:self._size + len(TOTALS)]
         totals += [amounts.sum(), face_volume * self._dt, force * self._dt, self._dt]
         x[-2:] = [amounts.sum() / self._dt, force]
@@ -233,8 +239,12 @@ class RemovalAccumulator(LeafSystem):
         """The sliding velocity at points (world) against the part, normal component removed."""
         V_tool, V_part = velocities[self._tool_index], velocities[self._part_index]
         p_tool, p_part = poses[self._tool_index].translation(), poses[self._part_index].translation()
-        v = (V_tool.translational() + np.cross(V_tool.rotational(), points_W - p_tool)
-             - V_part.translational() - np.cross(V_part.rotational(), points_W - p_part))
+        w_tool, w_part = V_tool.rotational(), V_part.rotational()
+        # Rigid motion, affine in the point: v = c + w x p.
+        c = (V_tool.translational() - _cross3(w_tool, p_tool)
+             - V_part.translational() + _cross3(w_part, p_part))
+        wx, wy, wz = w_tool - w_part
+        v = c + points_W @ np.array([[0.0, wz, -wy], [-wz, 0.0, wx], [wy, -wx, 0.0]])
         if self._motion.kind != "none" and self._motion.rpm > 0:
             R_WT = X_WT.rotation().matrix()
             r_T = (points_W - X_WT.translation()) @ R_WT
@@ -243,29 +253,26 @@ class RemovalAccumulator(LeafSystem):
         return v - np.sum(v * normals_W, axis=1, keepdims=True) * normals_W
 
 
-def _faces(surface):
+def _cross3(a, b) -> np.ndarray:
+    """a x b of two 3-vectors (np.cross's generality costs more than the product here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _triangles(surface):
     """The polygon faces of a contact surface, fanned into triangles (world frame), with the
-    pressure at each triangle's corners, and per face its centroid, normal, area and the
-    pressure there."""
+    pressure at each triangle's corners."""
     mesh = surface.poly_mesh_W()
     field = surface.poly_e_MN()
-    count = surface.num_faces()
-    vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
-    at_vertex = np.array([field.EvaluateAtVertex(i) for i in range(mesh.num_vertices())])
+    count = mesh.num_vertices()
+    vertices = np.array([mesh.vertex(i) for i in range(count)])
+    at_vertex = np.array([field.EvaluateAtVertex(i) for i in range(count)])
     # face_data: per polygon its vertex count, then its vertices.
     data = mesh.face_data()
-    corners, tri_face, i = [], [], 0
-    for f in range(count):
+    corners, i = [], 0
+    while i < len(data):
         n = data[i]
-        polygon = data[i + 1:i + 1 + n]
+        corners += [(data[i + 1], data[i + 1 + k], data[i + 2 + k]) for k in range(1, n - 1)]
         i += n + 1
-        for k in range(1, n - 1):
-            corners.append((polygon[0], polygon[k], polygon[k + 1]))
-            tri_face.append(f)
     corners = np.array(corners, dtype=int).reshape(-1, 3)
-    centroids = np.array([surface.centroid(f) for f in range(count)]).reshape(-1, 3)
-    normals = np.array([surface.face_normal(f) for f in range(count)]).reshape(-1, 3)
-    areas = np.array([surface.area(f) for f in range(count)])
-    pressures = np.array([field.EvaluateCartesian(f, centroids[f]) for f in range(count)])
-    return (vertices[corners], np.array(tri_face, dtype=int), at_vertex[corners], centroids,
-            normals, areas, pressures)
+    return vertices[corners], at_vertex[corners]
