@@ -37,7 +37,11 @@ def dask_client(workers: Optional[int] = None, scheduler: Optional[str] = None):
                 SINGLE_THREAD_ENVIRONMENT, MALLOC_TRIM_THRESHOLD_=65536)}):
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=40)  # logging.ERROR
+                                   dashboard_address=None, silence_logs=40,  # logging.ERROR
+                                   # Without a dashboard the scheduler still serves HTTP
+                                   # (health) on 8787 by default: on a free port instead, so
+                                   # that a second sweep does not warn that 8787 is taken.
+                                   scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
         client = Client(cluster)
     try:
         yield client
