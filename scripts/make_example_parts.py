@@ -1,5 +1,12 @@
-"""Writes models/parts/wavy_panel_mm.stl: an example of a user's part as CAD exports it.
+"""Writes the example parts of models/parts/ (deterministic; run it to write them again):
 
+* wavy_panel_mm.stl: a user's part as CAD exports it (below);
+* wavy_surface.obj: a doubly curved surface of the flat plate's footprint (400 x 400 mm),
+  in metres with its apex at the origin, z = 6 cos(2π x/400) cos(2π y/400) - 6 mm (a dome
+  falling to troughs at the corners, slopes up to 5.4°): the user mesh of
+  diagrams/curved_obj.yaml and of the performance bench beside the generated parts.
+
+wavy_panel_mm.stl:
 A closed solid panel, 360 x 360 mm and 15 mm thick, its top a gentle wave
 z = 8 sin(2π x/300) cos(2π y/360) mm (slopes up to 9.6°), in millimetres and in the CAD
 model's own frame: its corner at (1000, 500, 250) mm, not at the origin. The scenario that
@@ -46,12 +53,31 @@ def panel() -> trimesh.Trimesh:
     return mesh
 
 
+def surface_obj(side: float = 0.4, amplitude: float = 0.006, cell: float = 0.02) -> str:
+    """The doubly curved surface as Wavefront OBJ text (metres, apex at the origin)."""
+    n = int(round(side / cell)) + 1
+    u = np.linspace(-side / 2, side / 2, n)
+    X, Y = np.meshgrid(u, u)
+    Z = amplitude * (np.cos(2 * np.pi * X / side) * np.cos(2 * np.pi * Y / side) - 1.0)
+    lines = ["# drake_polish example part: scripts/make_example_parts.py"]
+    lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in zip(X.ravel(), Y.ravel(), Z.ravel())]
+    for j in range(n - 1):
+        for i in range(n - 1):
+            a, b, c, d = j * n + i + 1, j * n + i + 2, (j + 1) * n + i + 1, (j + 1) * n + i + 2
+            lines += [f"f {a} {b} {d}", f"f {a} {d} {c}"]  # counter-clockwise from above
+    return "\n".join(lines) + "\n"
+
+
 def main():
-    out = Path(__file__).resolve().parents[1] / "models" / "parts" / "wavy_panel_mm.stl"
+    parts = Path(__file__).resolve().parents[1] / "models" / "parts"
+    out = parts / "wavy_panel_mm.stl"
     mesh = panel()
     assert mesh.is_watertight, "the panel must be a closed solid"
     mesh.export(out)
     print(f"{out}: {len(mesh.faces)} triangles, closed, bounds (mm) {mesh.bounds.tolist()}")
+    out = parts / "wavy_surface.obj"
+    out.write_text(surface_obj())
+    print(f"{out}: the doubly curved surface, 400 x 400 mm")
 
 
 if __name__ == "__main__":
