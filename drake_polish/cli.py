@@ -272,6 +272,15 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, text + "\n")
 
 
+def _executor_options(parser, workers: str, resume: str, force: str):
+    """--workers, --scheduler, --resume and --force: how a sweep or a study runs on Dask."""
+    parser.add_argument("--workers", type=int, metavar="N", help=workers)
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="an existing Dask scheduler, e.g. tcp://host:8786")
+    parser.add_argument("--resume", action="store_true", help=resume)
+    parser.add_argument("--force", action="store_true", help=force)
+
+
 def _examples(*lines: str) -> str:
     return "examples:\n" + "\n".join(f"  {line}" for line in lines)
 
@@ -347,14 +356,10 @@ def make_parser() -> argparse.ArgumentParser:
                                                       "of a shipped one")
     sweep.add_argument("--out", metavar="DIR",
                        help="the sweep's folder (default: results/<sweep name>)")
-    sweep.add_argument("--workers", type=int, metavar="N",
-                       help="local worker processes (default: one per core)")
-    sweep.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, "
-                                                              "e.g. tcp://host:8786")
-    sweep.add_argument("--resume", action="store_true", help="continue an earlier sweep's "
-                       "folder: skip finished runs, rerun failed or missing ones")
-    sweep.add_argument("--force", action="store_true",
-                       help="replace an earlier sweep's folder (never anything else)")
+    _executor_options(sweep, workers="local worker processes (default: one per core)",
+                      resume="continue an earlier sweep's folder: skip finished runs, rerun "
+                             "failed or missing ones",
+                      force="replace an earlier sweep's folder (never anything else)")
     sweep.add_argument("--duration", type=float, metavar="S",
                        help="simulated seconds of every run")
     sweep.add_argument("--recording", action="store_true", help="write each run's recording")
@@ -372,12 +377,10 @@ def make_parser() -> argparse.ArgumentParser:
                                                    "results/<tune name>)")
     tune.add_argument("--trials", type=int, metavar="N",
                       help="trials in all (default: the tune file's)")
-    tune.add_argument("--workers", type=int, metavar="N",
-                      help="local worker processes (default: one per core; 0: in this process)")
-    tune.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
-    tune.add_argument("--resume", action="store_true", help="continue the study in DIR")
-    tune.add_argument("--force", action="store_true",
-                      help="replace an earlier study's folder (never anything else)")
+    _executor_options(tune, workers="local worker processes (default: one per core; 0: in "
+                                    "this process)",
+                      resume="continue the study in DIR",
+                      force="replace an earlier study's folder (never anything else)")
     tune.set_defaults(func=cmd_tune)
     map_ = sub.add_parser(
         "map", help="rewrite a finished sweep's map (map.md, plots/map.png) from runs.csv",

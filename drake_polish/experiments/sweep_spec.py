@@ -188,8 +188,23 @@ def _label(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def load_sweep(path: Path) -> Sweep:
-    """Reads a sweep file (ScenarioError naming the file and the key if it is malformed)."""
+@dataclasses.dataclass
+class SpecHeader:
+    """What a sweep and a tune file share: the raw data, the file (for messages), the name,
+    the base scenario (its file and data) and the overrides, and `fail(key, value, why)`,
+    which raises the ScenarioError naming the file, the key and the value."""
+    raw: dict
+    source: str
+    name: str
+    base_path: Path
+    base_data: dict
+    overrides: dict
+    fail: Any
+
+
+def read_spec(path: Path, kind: str, keys, what: str) -> SpecHeader:
+    """Reads a file of `kind` (what: "a sweep", "a tune file") and checks its header: the
+    kind, no unknown key, a name, a polishing base scenario, overrides a mapping."""
     path = Path(path)
     source = str(path)
     raw = read_scenario_data(path)
@@ -197,15 +212,16 @@ def load_sweep(path: Path) -> Sweep:
     def fail(key, value, why):
         raise ScenarioError(f"{value!r} {why}" if value is not None else why, file=source,
                             key=key, value=value)
-    if raw.get("kind") != "sweep":
-        fail("kind", raw.get("kind"), "is not a sweep (a sweep file says kind: sweep)")
+    if raw.get("kind") != kind:
+        file = what if what.endswith(" file") else f"{what} file"
+        fail("kind", raw.get("kind"), f"is not {what} ({file} says kind: {kind})")
     for key in raw:
-        if key not in SWEEP_KEYS:
-            fail(key, None, f"unknown key (known here: {', '.join(SWEEP_KEYS)})")
+        if key not in keys:
+            fail(key, None, f"unknown key (known here: {', '.join(keys)})")
     name = raw.get("name", path.stem)
     if not isinstance(name, str) or not name:
         fail("name", name, "should be a non-empty string")
-    if "base" not in raw or not isinstance(raw["base"], str):
+    if not isinstance(raw.get("base"), str):
         fail("base", raw.get("base"), "should name a scenario file or a shipped scenario")
     try:
         base_path = resolve_scenario(raw["base"], relative_to=path.parent)
@@ -217,6 +233,14 @@ def load_sweep(path: Path) -> Sweep:
     overrides = raw.get("overrides") or {}
     if not isinstance(overrides, dict):
         fail("overrides", overrides, "should be a mapping (the nested form of a scenario)")
+    return SpecHeader(raw, source, name, base_path, base_data, overrides, fail)
+
+
+def load_sweep(path: Path) -> Sweep:
+    """Reads a sweep file (ScenarioError naming the file and the key if it is malformed)."""
+    header = read_spec(path, "sweep", SWEEP_KEYS, "a sweep")
+    raw, source, name, fail = header.raw, header.source, header.name, header.fail
+    base_path, base_data, overrides = header.base_path, header.base_data, header.overrides
     axes_data = raw.get("axes") or {}
     if not isinstance(axes_data, dict) or not axes_data:
         fail("axes", axes_data, "should be a mapping of at least one axis")

@@ -34,10 +34,10 @@ from typing import Any, Dict, List, Optional
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_polish.config_io import data_kind, read_scenario_data
-from drake_polish.errors import ScenarioError, UsageError
-from drake_polish.experiments.scenarios import resolve_scenario, scenario_from_data
-from drake_polish.experiments.sweep_spec import Axis, merge, parse_axis, run_hash, safe_name
+from drake_polish.errors import ScenarioError
+from drake_polish.experiments.scenarios import scenario_from_data
+from drake_polish.experiments.sweep_spec import (Axis, merge, parse_axis, read_spec, run_hash,
+                                                 safe_name)
 from drake_polish.scenario import PolishingScenario
 
 TUNE_KEYS = ("kind", "name", "description", "base", "overrides", "cases", "parameters",
@@ -192,32 +192,9 @@ def load_tune(path: Path) -> Tune:
     """Reads and checks a tune file (ScenarioError naming the file, the key and the value);
     writes nothing."""
     path = Path(path)
-    source = str(path)
-    raw = read_scenario_data(path)
-
-    def fail(key, value, why):
-        raise ScenarioError(f"{value!r} {why}" if value is not None else why, file=source,
-                            key=key, value=value)
-    if raw.get("kind") != "tune":
-        fail("kind", raw.get("kind"), "is not a tune file (a tune file says kind: tune)")
-    for key in raw:
-        if key not in TUNE_KEYS:
-            fail(key, None, f"unknown key (known here: {', '.join(TUNE_KEYS)})")
-    name = raw.get("name", path.stem)
-    if not isinstance(name, str) or not name:
-        fail("name", name, "should be a non-empty string")
-    if not isinstance(raw.get("base"), str):
-        fail("base", raw.get("base"), "should name a scenario file or a shipped scenario")
-    try:
-        base_path = resolve_scenario(raw["base"], relative_to=path.parent)
-    except UsageError as error:
-        raise ScenarioError(error.reason, file=source, key="base", value=raw["base"]) from error
-    base_data = read_scenario_data(base_path)
-    if data_kind(base_data, str(base_path)) != "polishing":
-        fail("base", raw["base"], "is not a polishing scenario")
-    overrides = raw.get("overrides") or {}
-    if not isinstance(overrides, dict):
-        fail("overrides", overrides, "should be a mapping (the nested form of a scenario)")
+    header = read_spec(path, "tune", TUNE_KEYS, "a tune file")
+    raw, source, name, fail = header.raw, header.source, header.name, header.fail
+    base_path, base_data, overrides = header.base_path, header.base_data, header.overrides
     axes_data = raw.get("cases") or {}
     if not isinstance(axes_data, dict):
         fail("cases", axes_data, "should be a mapping of axes, as a sweep's")
