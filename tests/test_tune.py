@@ -71,8 +71,11 @@ def test_a_quadratic_stand_in_is_found_in_a_few_trials(tmp_path):
         < 0.02 + 0.05  # the max over the cases carries the seed's 0.02
     # Every trial's cases are written like a sweep's runs.
     assert len(list((out / "trials").glob("*/seed=*/metrics.json"))) == 60
-    for name in ("summary.md", "best.yaml", "plots/history_0.png", "plots/importance.png"):
+    for name in ("summary.md", "best.yaml", "plots/history_0.png", "plots/importance.png",
+                 "index.html"):
         assert (out / name).is_file(), name
+    page = (out / "index.html").read_text()  # the study on one page: its trials, linked
+    assert page.count('<td class="run"><a href="trials/') == 30 and "param.mu" in page
 
 
 @pytest.mark.slow

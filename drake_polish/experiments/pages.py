@@ -3,6 +3,7 @@
     write_run_page(DIR)                 DIR/index.html of a run folder
     write_sweep_page(DIR)               DIR/index.html of a sweep folder
     write_comparison_page(DIR, names)   DIR/index.html of the main job's results/
+    write_study_page(DIR)               DIR/index.html of a tuning study's folder
 
 Each page is one HTML file in the folder it shows, opened from disk: no server, no network.
 Its style sheet and script (page_assets/, plain files) are inlined. Its figures are linked
@@ -28,9 +29,9 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import quote
 
-__all__ = ["comparison_page_html", "format_value", "markdown_html", "run_page_html",
-           "is_page", "sweep_page_html", "write_comparison_page", "write_page_or_warn", "write_run_page",
-           "write_sweep_page"]
+__all__ = ["comparison_page_html", "format_value", "is_page", "markdown_html",
+           "run_page_html", "study_page_html", "sweep_page_html", "write_comparison_page",
+           "write_page_or_warn", "write_run_page", "write_study_page", "write_sweep_page"]
 
 ASSETS = Path(__file__).with_name("page_assets")
 PAGE = "index.html"
@@ -809,6 +810,81 @@ def sweep_page_html(folder: Path) -> str:
                             "sweep.yaml", "sweep-file"))
     parts.append("</main>")
     return _document(f"{name}: sweep of {len(rows)} runs", "\n".join(parts), "sweep")
+
+
+def _trials_table(folder: Path, columns: List[str], rows: List[Dict[str, str]]) -> str:
+    """trials.csv as a sortable table, each trial linking to its runs' folder."""
+    numeric = {c: all(isinstance(_csv_value(r.get(c) or ""), (int, float))
+                      for r in rows if (r.get(c) or "") != "") and
+               any((r.get(c) or "") != "" for r in rows) for c in columns}
+    head = "<tr>" + "".join(
+        f'<th data-index="{i}"' + (' class="num"' if numeric[c] else "") +
+        f">{_header_text(c).replace(' ', ' <wbr>')}</th>"
+        for i, c in enumerate(columns)) + "</tr>"
+    body = []
+    for row in rows:
+        cells = []
+        for c in columns:
+            text = row.get(c) or ""
+            if c == "trial" and (folder / "trials" / text).is_dir():
+                cells.append(f'<td class="run"><a href="{_esc(_href("trials", text))}/">'
+                             f"{_esc(text)}</a></td>")
+            elif c == "state":
+                status = {"COMPLETE": "completed", "FAIL": "failed"}.get(text, text.lower())
+                cells.append(f'<td class="{_status_class(status)}">{_esc(text)}</td>')
+            elif numeric[c] and text:
+                cells.append(f'<td class="num" data-v="{_esc(text)}" title="{_esc(text)}">'
+                             f"{_esc(format_value(_csv_value(text)))}</td>")
+            else:
+                cells.append(f"<td>{_esc(text)}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return ('<p class="filter" hidden><label>Filter the trials: <input type="search" '
+            'data-filter="runs" data-noun="trials" placeholder="e.g. COMPLETE"></label> '
+            '<output></output>'
+            "<br>Click a column's header to sort the trials by it (again: the other way).</p>"
+            '<div class="table-box"><table id="runs" class="runs sortable-table">'
+            f"<thead>{head}</thead><tbody>{''.join(body)}</tbody></table></div>")
+
+
+def study_page_html(folder: Path) -> str:
+    """The page of a tuning study's folder (write_study_page writes it): its trials as a
+    table that sorts and filters, the summary and the figures, the best scenario."""
+    folder = Path(folder)
+    spec = _read_yaml(folder / "tune.yaml")
+    columns, rows = _read_csv(folder / "trials.csv")
+    name, description = spec.get("name") or folder.name, spec.get("description") or ""
+    parts = [f"<header><h1>{_esc(name)} <small class=\"facts\">tuning study</small></h1>"]
+    if description:
+        parts.append(f'<p class="lead">{_esc(description)}</p>')
+    parameters = spec.get("parameters") or []
+    names = [str(p.get("name", p)) if isinstance(p, dict) else str(p) for p in parameters]
+    parts.append(f'<p class="facts"><span>{len(rows)} trial{"s" if len(rows) != 1 else ""}'
+                 f'</span><span>parameters: {_esc(", ".join(names) or "none")}</span></p>'
+                 "</header><main>")
+    summary = _read_text(folder / "summary.md")
+    if summary is not None:
+        parts.append('<section id="summary"><h2>Summary</h2>'
+                     + markdown_html(summary, skip=(name, description)) + "</section>")
+    parts.append('<section id="runs-section"><h2>Trials</h2>')
+    parts.append(_trials_table(folder, columns, rows) if rows else
+                 "<p>No trials.csv yet: no trial has finished.</p>")
+    parts.append("</section>")
+    plots = _plots(folder)
+    if plots:
+        parts.append('<section id="figures"><h2>Figures</h2><div class="grid">' + "".join(
+            _figure(folder, f"plots/{p.name}", _stem_title(p.stem)) for p in plots)
+            + "</div></section>")
+    parts.append(_text_html("The best trial's scenario", _read_text(folder / "best.yaml"),
+                            "best.yaml", "best-file"))
+    parts.append(_text_html("The study as resolved", _read_text(folder / "tune.yaml"),
+                            "tune.yaml", "tune-file"))
+    parts.append("</main>")
+    return _document(f"{name}: tuning study of {len(rows)} trials", "\n".join(parts), "sweep")
+
+
+def write_study_page(folder: Path) -> Path:
+    """Writes folder/index.html for a tuning study's folder; returns its path."""
+    return _write_page(Path(folder), study_page_html(folder))
 
 
 def write_sweep_page(folder: Path) -> Path:

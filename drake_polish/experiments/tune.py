@@ -36,6 +36,7 @@ from matplotlib.figure import Figure
 
 from drake_polish.experiments.executor import Completions, dask_client
 from drake_polish.experiments.output import check_target
+from drake_polish.experiments.pages import write_page_or_warn, write_study_page
 from drake_polish.experiments.progress import STDERR, ProgressLine, bar, resolve_stream
 from drake_polish.experiments.sweep import write_run_folder
 from drake_polish.experiments.sweep_tables import FINISHED, flatten_metrics
@@ -372,6 +373,7 @@ def write_outputs(tune: Tune, study, out_dir: Path):
                             pareto / f"trial_{number}.yaml")
     _write_plots(tune, study, out_dir / "plots")
     (out_dir / "summary.md").write_text(_summary(tune, study, best))
+    write_page_or_warn(write_study_page, out_dir)  # index.html: the study on one page
 
 
 def best_scenario_data(tune: Tune, params: dict) -> dict:

@@ -76,7 +76,8 @@
         row.hidden = !match;
         shown += match ? 1 : 0;
       });
-      if (count) count.textContent = shown + " of " + rows.length + " runs shown";
+      var noun = input.getAttribute("data-noun") || "runs";
+      if (count) count.textContent = shown + " of " + rows.length + " " + noun + " shown";
     }
     input.addEventListener("input", apply);
     box.hidden = false;
