@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from drake_polish.cli import main
+from drake_polish.errors import UsageError
 from drake_polish.errors import ScenarioError
 from drake_polish.experiments.tune import TuneOptions, run_tune
 from drake_polish.experiments.tune_spec import load_tune, set_parameter
@@ -75,7 +76,7 @@ def test_a_quadratic_stand_in_is_found_in_a_few_trials(tmp_path):
                  "index.html"):
         assert (out / name).is_file(), name
     page = (out / "index.html").read_text()  # the study on one page: its trials, linked
-    assert page.count('<td class="run"><a href="trials/') == 30 and "param.mu" in page
+    assert page.count('<td class="run"><a href="trials/') == 30 and "param.<wbr>mu" in page
 
 
 @pytest.mark.slow
@@ -147,17 +148,22 @@ BAD = {
                        "parameters.mu.low: 0.1 should be below high = 0.01"),
     "log_of_zero": ("  mu: {path: controller.switching_gain.mu, low: 0.0, high: 0.1, log: true}\n",
                     "parameters.mu.low: 0.0 should be > 0 for a log scale"),
+    "through_a_value": ("  mu: {path: duration.x, low: 0.1, high: 1}\n",
+                        "parameters.mu.path: 'duration.x' cannot run"),
 }
 
 
-@pytest.mark.parametrize("case", sorted(BAD) + ["not_a_metric", "cmaes_constraint"])
+@pytest.mark.parametrize("case", sorted(BAD) + ["not_a_metric", "cmaes_constraint",
+                                                "match_combine"])
 def test_a_bad_tune_file_gets_one_line_exit_2_and_nothing_written(case, tmp_path, capsys):
     parameters = BAD.get(case, ("  mu: {path: controller.switching_gain.mu, low: 0.01, "
                                 "high: 0.1}\n", None))[0]
     metric = "force_rms_eror_N" if case == "not_a_metric" else "force_rms_error_N"
     sampler = "cmaes" if case == "cmaes_constraint" else "tpe"
+    objective = ("{match: {fz_std_N: 3.24}, combine: worst}" if case == "match_combine"
+                 else f"{{metric: {metric}}}")
     text = (f"kind: tune\nbase: comparison_asg\nparameters:\n{parameters}"
-            f"objectives:\n  - {{metric: {metric}}}\n"
+            f"objectives:\n  - {objective}\n"
             f"constraints:\n  - {{metric: accel_z_rms, max: 0.03}}\nsampler: {sampler}\n")
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -165,7 +171,8 @@ def test_a_bad_tune_file_gets_one_line_exit_2_and_nothing_written(case, tmp_path
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1, err
     expected = {"not_a_metric": "objectives[0].metric: 'force_rms_eror_N' is not a metric",
-                "cmaes_constraint": "sampler: 'cmaes' takes no constraints"}.get(
+                "cmaes_constraint": "sampler: 'cmaes' takes no constraints",
+                "match_combine": "objectives[0].combine: 'worst' should be one of"}.get(
         case, BAD.get(case, (None, None))[1])
     assert expected in err[0] and str(path) in err[0], err[0]
     assert list(tmp_path.iterdir()) == [path]
@@ -186,3 +193,15 @@ def test_every_shipped_tune_file_loads():
     assert files
     for path in files:
         load_tune(path)
+
+
+def test_resuming_with_another_tune_file_is_refused_and_keeps_the_study(tmp_path, capsys):
+    """--resume of a study with a changed tune file: one line, the stored tune.yaml kept."""
+    out = tmp_path / "study"
+    run_tune(_tune(tmp_path, trials=2), out, TuneOptions(workers=0, progress_stream=None),
+             stand_in)
+    stored = (out / "tune.yaml").read_text()
+    with pytest.raises(UsageError, match="another tune file"):
+        run_tune(_tune(tmp_path, trials=2, combine="mean"), out,
+                 TuneOptions(workers=0, resume=True, progress_stream=None), stand_in)
+    assert (out / "tune.yaml").read_text() == stored

@@ -34,6 +34,7 @@ import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from drake_polish.errors import UsageError
 from drake_polish.experiments.executor import Completions, dask_client
 from drake_polish.experiments.output import check_target
 from drake_polish.experiments.pages import write_page_or_warn, write_study_page
@@ -163,8 +164,15 @@ def run_tune(tune: Tune, out_dir: Path, options: TuneOptions = TuneOptions(),
     check_target(out_dir, "tune", options.force, resume=options.resume)
     if out_dir.exists() and options.force and not options.resume:
         shutil.rmtree(out_dir)
+    resolved = yaml.safe_dump(tune.resolved(), sort_keys=False)
+    if options.resume and (out_dir / "tune.yaml").is_file() \
+            and (out_dir / "tune.yaml").read_text() != resolved:
+        # Optuna would mix other parameters or objectives into the stored study.
+        raise UsageError("holds a study of another tune file (or of this one before it "
+                         "changed): resume it with the file it was started with, or give "
+                         "a new --out", file=out_dir)
     (out_dir / "trials").mkdir(parents=True, exist_ok=True)
-    (out_dir / "tune.yaml").write_text(yaml.safe_dump(tune.resolved(), sort_keys=False))
+    (out_dir / "tune.yaml").write_text(resolved)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(
         storage=f"sqlite:///{out_dir / 'study.db'}", study_name=tune.name,
@@ -336,9 +344,10 @@ def _best(study):
     feasible = [t for t in complete if all(c <= 0 for c in t.user_attrs.get("constraints", [0]))]
     if len(study.directions) > 1:
         return [t.number for t in study.best_trials if t in feasible]
-    pool = feasible or complete
+    if not feasible:
+        return None  # no best.yaml of a trial that broke a constraint or did not complete
     sign = 1 if study.direction == optuna.study.StudyDirection.MINIMIZE else -1
-    return min(pool, key=lambda t: sign * t.values[0]).number
+    return min(feasible, key=lambda t: sign * t.values[0]).number
 
 
 # ---------------------------------------------------------------------------------------
@@ -418,7 +427,9 @@ def _summary(tune: Tune, study, best) -> str:
              f"{len(study.trials)} trials ({len(complete)} complete), sampler {tune.sampler}, "
              f"{len(tune.cases)} case(s) each: " + ", ".join(c.name for c in tune.cases), ""]
     if best is None:
-        return "\n".join(lines + ["No complete trial yet.", ""])
+        return "\n".join(lines + ["No feasible trial yet (none has completed every case "
+                                  "within the constraints): no best.yaml.", ""]
+                         if complete else lines + ["No complete trial yet.", ""])
     numbers = best if isinstance(best, list) else [best]
     header = ["trial"] + [p.name for p in tune.parameters] + [o.label for o in tune.objectives]
     lines += ["Best (feasible) trial" + ("s (the Pareto front)" if isinstance(best, list)

@@ -34,6 +34,7 @@ from typing import Any, Dict, List, Optional
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_polish.config_io import resolve_relative_files
 from drake_polish.errors import ScenarioError
 from drake_polish.experiments.scenarios import scenario_from_data
 from drake_polish.experiments.sweep_spec import (Axis, merge, parse_axis, read_spec, run_hash,
@@ -128,7 +129,9 @@ class Tune:
         data = merge(merge(merge(self.base_data, self.overrides), case.settings), {})
         for parameter in self.parameters:
             data = set_parameter(data, parameter.path, params[parameter.name])
-        return data
+        # A file named by the overrides, a case or a parameter: relative to the tune file,
+        # as a sweep's are to the sweep file.
+        return resolve_relative_files(data, Path(self.source).parent)
 
     def resolved(self) -> dict:
         return {"kind": "tune", "name": self.name, "description": self.description,
@@ -158,6 +161,9 @@ def set_parameter(data: dict, path: str, value) -> dict:
                 node[name] = value
             else:
                 node = node.setdefault(name, {})
+                if not isinstance(node, dict):
+                    raise ScenarioError(f"goes through {name}, which holds a value, not a "
+                                        f"section", key=path)
                 defaults = default
             continue
         sequence = node.get(name)
@@ -327,7 +333,13 @@ def _objectives(data, fail, phases, labels) -> List[Objective]:
                 check_metric(metric, f"{key}.match.{metric}", fail, phases)
                 if not isinstance(value, (int, float)) or not value > 0:
                     fail(f"{key}.match.{metric}", value, "should be a number > 0")
-            objectives.append(Objective(None, "minimize", spec.get("combine", "max"),
+            if spec.get("direction", "minimize") != "minimize":
+                fail(f"{key}.direction", spec["direction"], "a match objective is minimised "
+                                                            "(its distance to the record)")
+            combine = spec.get("combine", "max")
+            if combine not in COMBINES:
+                fail(f"{key}.combine", combine, f"should be one of {', '.join(COMBINES)}")
+            objectives.append(Objective(None, "minimize", combine,
                                         {k: float(v) for k, v in match.items()}, case))
             continue
         check_metric(spec.get("metric"), f"{key}.metric", fail, phases)
