@@ -104,3 +104,31 @@ def test_results_folders_get_the_users_normal_permissions(tmp_path):
     finally:
         os.umask(old)
     assert mode == 0o755
+
+
+def test_an_unfinished_run_does_not_replace_a_finished_one(tmp_path, capsys):
+    """--force over an earlier run, and the new run fails: the earlier run is kept, what the
+    new one wrote goes beside it, and a line says where."""
+    out = fake_run(tmp_path / "asg", {"status": "completed", "earlier": True})
+    with pytest.raises(RuntimeError):
+        with results_folder(out, force=True) as tmp:
+            (tmp / "metrics.json").write_text('{"status": "failed"}')
+            raise RuntimeError("the simulation failed")
+    assert json.loads((out / "metrics.json").read_text())["earlier"] is True
+    beside = [p for p in tmp_path.iterdir() if p.name.startswith("asg.unfinished-")]
+    assert len(beside) == 1 and (beside[0] / "metrics.json").is_file()
+    assert str(beside[0]) in capsys.readouterr().err
+
+
+def test_a_folder_that_appears_while_a_run_goes_is_not_replaced(tmp_path, capsys):
+    """Two processes with one --out: the second to finish does not delete the first's
+    results; its own go beside them."""
+    out = tmp_path / "run"
+    with results_folder(out, force=False) as tmp:
+        (tmp / "metrics.json").write_text('{"status": "completed", "second": true}')
+        fake_run(out, {"status": "completed", "first": True})  # the other process
+    assert json.loads((out / "metrics.json").read_text())["first"] is True
+    beside = [p for p in tmp_path.iterdir() if p.name.startswith("run.new-")]
+    assert len(beside) == 1
+    assert json.loads((beside[0] / "metrics.json").read_text())["second"] is True
+    assert str(beside[0]) in capsys.readouterr().err

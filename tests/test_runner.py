@@ -267,3 +267,23 @@ def test_cli_exit_status_tells_a_bug_from_bad_input(tmp_path, monkeypatch, capsy
     assert status == 1
     assert "Traceback" in err and "a bug in Level 3" in err
     assert json.loads((tmp_path / "bug" / "metrics.json").read_text())["status"] == "failed"
+
+
+def test_a_figure_that_fails_is_a_warning_and_the_run_is_kept(tmp_path, monkeypatch, capsys):
+    """A view of the results that cannot be drawn (here: the figures) loses nothing: the
+    log and metrics.json are written, the failure is a warning in both."""
+    import drake_polish.experiments.run as run_module
+
+    def broken(*args, **kwargs):
+        raise ValueError("no figure today")
+    monkeypatch.setattr(run_module, "write_plots", broken)
+    scenario = shipped("comparison_asg")
+    out = tmp_path / "run"
+    metrics = run_polishing_scenario(scenario, out, duration=0.5, recording=False,
+                                     progress_stream=None)
+    assert metrics["status"] == "completed"
+    assert (out / "log.npz").is_file() and (out / "metrics.json").is_file()
+    written = json.loads((out / "metrics.json").read_text())
+    assert any("plots/ was not written (ValueError: no figure today)" in w
+               for w in written["warnings"])
+    assert "no figure today" in capsys.readouterr().err

@@ -11,7 +11,9 @@ umask's), not the 0700 of a temporary folder.
 import contextlib
 import os
 import shutil
+import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import List, Optional
 
@@ -144,12 +146,42 @@ def new_scratch(out_dir: Path) -> Path:
     return tmp
 
 
-def replace_with(tmp_dir: Path, out_dir: Path):
-    """Moves the finished temporary folder to out_dir, replacing what check_target allowed."""
+def _beside(out_dir: Path, why: str) -> Path:
+    """A new name beside out_dir for results that must not replace it."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    target = out_dir.with_name(f"{out_dir.name}.{why}-{stamp}")
+    k = 1
+    while target.exists():
+        target, k = out_dir.with_name(f"{out_dir.name}.{why}-{stamp}-{k}"), k + 1
+    return target
+
+
+def replace_with(tmp_dir: Path, out_dir: Path, kind: str = "run", force: bool = False,
+                 complete: bool = True) -> Path:
+    """Moves the temporary folder to out_dir, replacing what check_target allowed; returns
+    where the results are.
+
+    Checked again now: a folder that appeared at out_dir while the block ran (another
+    process) is not replaced, and the results go beside it. Results that are not complete
+    (the block failed or was interrupted) never replace an earlier folder: they go beside
+    it too. Either way a line on stderr says where."""
     out_dir = Path(out_dir)
     if out_dir.exists():
+        try:
+            check_target(out_dir, kind, force)
+            allowed = complete
+        except OutputExistsError:
+            allowed = False
+        if not allowed:
+            target = _beside(out_dir, "new" if complete else "unfinished")
+            Path(tmp_dir).rename(target)
+            why = "it appeared while this ran" if complete else "these results are unfinished"
+            print(f"{out_dir} was kept as it is ({why}); these results are in {target}",
+                  file=sys.stderr)
+            return target
         shutil.rmtree(out_dir)
     Path(tmp_dir).rename(out_dir)
+    return out_dir
 
 
 @contextlib.contextmanager
@@ -157,8 +189,10 @@ def results_folder(out_dir: Path, force: bool, kind: str = "run",
                    suggestion: Optional[Path] = None):
     """A temporary folder beside out_dir, renamed to out_dir when the block ends.
 
-    If the block fails, what it wrote is kept under out_dir (no result is lost); if it
-    wrote nothing, the temporary folder is removed and out_dir is left as it was.
+    If the block fails, what it wrote is kept (no result is lost): under out_dir, or beside
+    an earlier out_dir that --force would have replaced (an unfinished run does not replace
+    a finished one); if it wrote nothing, the temporary folder is removed and out_dir is
+    left as it was.
     """
     check_target(out_dir, kind, force, suggestion)
     tmp_dir = new_scratch(out_dir)
@@ -166,11 +200,11 @@ def results_folder(out_dir: Path, force: bool, kind: str = "run",
         yield tmp_dir
     except BaseException:
         if any(tmp_dir.iterdir()):
-            replace_with(tmp_dir, out_dir)
+            replace_with(tmp_dir, out_dir, kind, force, complete=False)
         else:
             shutil.rmtree(tmp_dir)
         raise
-    replace_with(tmp_dir, out_dir)
+    replace_with(tmp_dir, out_dir, kind, force)
 
 
 def run_targets(out: Path, names: List[str], single: bool) -> List[Path]:

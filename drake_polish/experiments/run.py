@@ -376,42 +376,67 @@ def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
     plan = loaded.prepared.path if loaded.prepared is not None else None
     # The scenario as it ran (every default filled in), beside what it produced.
     (tmp_dir / "scenario.yaml").write_text(yaml_dump_typed(scenario))
-    metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
-                                options.duration, plan)
-    title = f"{scenario.name} ({law_label(scenario.controller)})"
-    if plan is not None:
-        write_plan(plan, tmp_dir)
+    # The data first (the log, the plan, the removal map, the metrics), then the views of it
+    # (figures, the part's colours, the recording), each of which may fail without losing
+    # the run: a view that cannot be drawn is a warning in metrics.json and on stderr.
     if result.times.size > 1:
         np.savez_compressed(tmp_dir / "log.npz", time=result.times, **result.log)
-        if options.plots:
-            phases = [p for p in metrics.get("phases", []) if not p.get("too_short")]
-            write_plots(result.times, result.log, scenario.controller.level1.fz_ref,
-                        tmp_dir / "plots", title,
-                        scenario.controller.force_law == "sliding_mode",
-                        phases=[PhaseConfig(p["name"], p["t0"], p["t1"]) for p in phases])
-            if plan is not None:  # the plan and the contact trace over the part
-                plot_path_coverage(plan, tmp_dir / "plots" / "path.png", title, result.log,
-                                   result.times, result.X_W_base, result.t_abort)
+    if plan is not None:
+        write_plan(plan, tmp_dir)
+    metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings,
+                                options.duration, plan)
+    removal = None
     if result.removal is not None:
         removal = removal_map(result.removal["volumes"], result.removal["grid"],
                               region_of(scenario.process, result.removal["grid"], plan,
                                         scenario.station.surface()))
         metrics["removal"] = removal_metrics(removal, result.removal["totals"])
         write_removal(tmp_dir, removal)
+    _write_metrics(tmp_dir, metrics)
+    title = f"{scenario.name} ({law_label(scenario.controller)})"
+    views = []
+    if options.plots and result.times.size > 1:
+        phases = [p for p in metrics.get("phases", []) if not p.get("too_short")]
+        views.append(("plots/", lambda: write_plots(
+            result.times, result.log, scenario.controller.level1.fz_ref, tmp_dir / "plots",
+            title, scenario.controller.force_law == "sliding_mode",
+            phases=[PhaseConfig(p["name"], p["t0"], p["t1"]) for p in phases])))
+        if plan is not None:  # the plan and the contact trace over the part
+            views.append(("plots/path.png", lambda: plot_path_coverage(
+                plan, tmp_dir / "plots" / "path.png", title, result.log, result.times,
+                result.X_W_base, result.t_abort)))
+    if removal is not None:
         if options.plots:
-            plot_removal(removal, tmp_dir / "plots" / "removal.png", title, plan,
-                         metrics["removal"], scenario.reference.angle_deg)
+            views.append(("plots/removal.png", lambda: plot_removal(
+                removal, tmp_dir / "plots" / "removal.png", title, plan, metrics["removal"],
+                scenario.reference.angle_deg)))
         if meshcat is not None:
-            color_part(meshcat, removal, result.X_W_part, scenario.station.surface())
-    (tmp_dir / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
+            views.append(("the recording's part colours", lambda: color_part(
+                meshcat, removal, result.X_W_part, scenario.station.surface())))
     if meshcat is not None and options.recording:
-        (tmp_dir / "recording.html").write_text(meshcat.StaticHtml())
+        views.append(("recording.html", lambda: (tmp_dir / "recording.html").write_text(
+            meshcat.StaticHtml())))
     if options.graphviz:
-        (tmp_dir / "diagram.dot").write_text(result.diagram.GetGraphvizString(max_depth=2))
+        views.append(("diagram.dot", lambda: (tmp_dir / "diagram.dot").write_text(
+            result.diagram.GetGraphvizString(max_depth=2))))
+    failed = []
+    for what, draw in views:
+        try:
+            draw()
+        except Exception as e:  # noqa: BLE001 -- a view of the results, not the results
+            failed.append(f"{what} was not written ({type(e).__name__}: {e})")
+            print(f"warning: {failed[-1]}", file=sys.stderr)
+    if failed:
+        metrics["warnings"] = list(metrics.get("warnings", [])) + failed
+        _write_metrics(tmp_dir, metrics)
     write_page_or_warn(write_run_page, tmp_dir)  # index.html: the run on one page
     if result.error is not None:
         raise result.error
     return metrics
+
+
+def _write_metrics(folder: Path, metrics: dict):
+    (folder / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
 
 
 def polishing_metrics(scenario: PolishingScenario, result: SimulationResult, source: str = "",
