@@ -52,7 +52,13 @@ def cmd_run(args) -> int:
                          value=args.duration)
     out = Path(args.out) if args.out else Path("results")
     single = bool(len(paths) == 1 and args.scenarios and args.out)
-    targets = run_targets(out, [p.stem for p in paths], single)
+    stems = [p.stem for p in paths]
+    twice = sorted({stem for stem in stems if stems.count(stem) > 1})
+    if twice and not single:  # one folder per name: the second would replace the first
+        raise UsageError(f"names {', '.join(twice)} twice (two files of one name): each run "
+                         f"goes to --out/<name>; run them with separate --out",
+                         key="SCENARIO", value=twice[0])
+    targets = run_targets(out, stems, single)
     # Refuse before anything runs: --force replaces only earlier run folders (and the
     # main job's comparison table), never anything else a user has.
     for path, target in zip(paths, targets):
@@ -69,7 +75,7 @@ def cmd_run(args) -> int:
     # Every scenario is checked and prepared (its part, its start) before the first runs.
     loaded = [prepare_scenario(load_scenario(path)) for path in paths]
     if args.plan_only:
-        return _plan_only(paths, loaded, targets, args.force)
+        return _plan_only(paths, loaded, targets, args.force, args.duration)
     options = RunOptions(duration=args.duration, recording=not args.no_recording,
                          graphviz=args.graphviz, force=args.force, meshcat=args.meshcat,
                          realtime_rate=args.realtime_rate, hold_viewer=args.meshcat)
@@ -105,25 +111,27 @@ FK_LABELS = {
 }
 
 
-def _plan_only(paths, loaded, targets, force) -> int:
+def _plan_only(paths, loaded, targets, force, duration=None) -> int:
     """--plan-only: each scenario's planned path in numbers (printed) and in its folder
     (path.json, plots/path.png), nothing simulated."""
     from drake_polish.experiments.output import results_folder
     from drake_polish.experiments.path_report import plot_path_coverage, write_plan
-    for path, scenario, target in zip(paths, loaded, targets):
-        plan = scenario.prepared.path if scenario.prepared is not None else None
-        if plan is None:
+    for path, scenario in zip(paths, loaded):  # every one plans, before any is written
+        if scenario.prepared is None or scenario.prepared.path is None:
             raise UsageError(f"plans nothing: --plan-only is for the planned reference shapes "
                              f"(raster, spiral, boundary, waypoints), not "
                              f"{scenario.scenario.reference.shape!r}", file=path)
-        duration = scenario.scenario.duration
+    for path, scenario, target in zip(paths, loaded, targets):
+        plan = scenario.prepared.path
+        run_for = scenario.scenario.duration if duration is None else duration
         needed = plan.t_path_end
         print(f"{path.stem}: {plan.shape} of {plan.describe()}, {plan.length:.3f} m on the "
               f"surface, {plan.path_time:.1f} s at {plan.profile.speed * 1e3:g} mm/s, after "
               f"{plan.travel:.3f} m ({plan.t_path_start:.1f} s) from the start onto it. The "
-              f"path ends {needed:.1f} s after engagement; the scenario's "
-                f"duration {duration:g} s " + ("covers it" if duration > needed + 3 else
-                                              "may end before it (engagement takes ~2-6 s)")
+              f"path ends {needed:.1f} s after engagement; "
+              + ("the scenario's duration" if duration is None else "--duration")
+              + f" {run_for:g} s " + ("covers it" if run_for > needed + 3 else
+                                      "may end before it (engagement takes ~2-6 s)")
               + f" -> {target}")
         with results_folder(target, force) as tmp:
             write_plan(plan, tmp)

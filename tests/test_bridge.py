@@ -305,7 +305,7 @@ def test_split_run_writes_the_results_folder_and_measures_drops(tmp_path):
     metrics, bridge, log = split(tmp_path, "drop:wrench:0.1")
     folder = tmp_path / "run"
     assert sorted(p.name for p in folder.iterdir()) == [
-        "bridge.json", "log.npz", "metrics.json", "plots", "scenario.yaml"]
+        "bridge.json", "index.html", "log.npz", "metrics.json", "plots", "scenario.yaml"]
     assert metrics["status"] == "completed" and metrics["split"] is True
     assert log["time"][-1] == pytest.approx(3.0) and log["time"].size == 151
     for name in ("wrench", "phi", "engaged", "pose", "pose_ref", "qdot_sent", "truth",

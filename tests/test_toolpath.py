@@ -112,18 +112,38 @@ def test_waypoints_files_are_read_and_bad_ones_refused(tmp_path):
     assert read_waypoints(str(listed)).shape == (2, 2)
     for text, words in (("", "holds no points"), ("x, y\n", "holds no points"),
                         ("0.1, a\n", "numeric"), ("0.1, nan\n", "finite"),
-                        ("0.1\n", "holds no points")):
+                        ("0.1\n", "line 1 has 1 values, not x, y"),
+                        ("0.0, 0.0\n0.03\n", "line 2 has 1 values"),
+                        ("0.0, 0.0, 0.1\n", "line 1 has 3 values")):
         bad = tmp_path / "bad.csv"
         bad.write_text(text)
         with pytest.raises(ConfigError, match=words) as e:
             read_waypoints(str(bad))
         assert e.value.key == "file"
+    ragged = tmp_path / "ragged.yaml"
+    ragged.write_text("- [0.0, 0.0]\n- [0.03]\n")
+    with pytest.raises(ConfigError, match="point 2 has 1 values"):
+        read_waypoints(str(ragged))
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x81")
+    with pytest.raises(ConfigError, match="cannot be read as text"):
+        read_waypoints(str(binary))
     with pytest.raises(ConfigError, match="no such file"):
         read_waypoints(str(tmp_path / "nowhere.csv"))
     outside = tmp_path / "out.csv"
     outside.write_text("0.0, 0.0\n0.3, 0.0\n")
     with pytest.raises(ConfigError, match=r"point 2 \(0.300, 0.000\) m lies outside the part"):
         waypoints(FLAT, str(outside), (0.0, 0.0))
+    # Corners the reference cannot take at its speed: a stroke back and forth, a tight turn.
+    back = tmp_path / "back.csv"
+    back.write_text("0.0, 0.0\n0.1, 0.0\n0.0, 0.0\n")
+    with pytest.raises(ConfigError, match=r"turns back on itself at point 2 \(0.100, 0.000\)"):
+        waypoints(FLAT, str(back), (0.0, 0.0), speed=0.02)
+    tight = tmp_path / "tight.csv"
+    tight.write_text("0.0, 0.0\n0.1, 0.0\n0.0, 0.004\n")
+    with pytest.raises(ConfigError, match="turns on a radius of 1.0 mm, 0.40 m/s² at 20 mm/s at point 2"):
+        waypoints(FLAT, str(tight), (0.0, 0.0), speed=0.02)
+    assert len(waypoints(FLAT, str(csv), (0.0, 0.0), speed=0.02).vertices) == 3
 
 
 BAD_PATHS = {

@@ -58,15 +58,20 @@ class Pacer:
         self.k += 1
 
 
-def raise_priority() -> str:
+def raise_priority(realtime: bool = True) -> str:
     """Asks the scheduler to run this process's loop first: SCHED_FIFO at a low real-time
     priority (the kernel still leaves 5 % of each CPU to the others), else nice -10; says
-    what it got. A busy machine otherwise delays a wake-up by tens of milliseconds."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
-        return f"SCHED_FIFO priority {REALTIME_PRIORITY}"
-    except (AttributeError, OSError):
-        pass
+    what it got. A busy machine otherwise delays a wake-up by tens of milliseconds.
+
+    realtime False: nice -10 only. The station simulates: when it falls behind the wall
+    clock it runs its late steps back to back, which at a real-time priority would take a
+    core from everything else on the machine; the controller's tick is short."""
+    if realtime:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
+            return f"SCHED_FIFO priority {REALTIME_PRIORITY}"
+        except (AttributeError, OSError):
+            pass
     try:
         os.nice(-10)
         return "nice -10"

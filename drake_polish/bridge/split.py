@@ -37,6 +37,7 @@ from drake_polish.controller import law_label
 from drake_polish.diagram import CONTROLLER_SIGNALS
 from drake_polish.errors import DrakePolishError, ScenarioError, UsageError
 from drake_polish.experiments.output import results_folder
+from drake_polish.experiments.pages import write_page_or_warn, write_run_page
 from drake_polish.experiments.plots import write_plots
 from drake_polish.experiments.run import (SimulationResult, _abort_detail, _json_safe,
                                           polishing_metrics)
@@ -289,6 +290,8 @@ def write_split_results(tmp: Path, loaded: LoadedScenario, outcome: Optional[Sta
     else:
         times, log, missing = merge_logs(outcome)
         bridge["controller_log_ticks_missing"] = missing
+        if times.size > 1:  # the data first: the log, then what is computed from it
+            np.savez_compressed(tmp / "log.npz", time=times, **log)
         status, reason, t_abort = _outcome_of(times, log, scenario)
         t_end = float(outcome.report["t_end"])
         result = SimulationResult(
@@ -300,15 +303,18 @@ def write_split_results(tmp: Path, loaded: LoadedScenario, outcome: Optional[Sta
         metrics = polishing_metrics(scenario, result, loaded.source, loaded.warnings, duration)
         metrics["split"] = True
         bridge["outcome"] = {"status": status, "reason": reason, "t_abort": t_abort}
-        if times.size > 1:
-            np.savez_compressed(tmp / "log.npz", time=times, **log)
-            if plots:
-                phases = [p for p in metrics.get("phases", []) if not p.get("too_short")]
-                write_plots(times, log, scenario.controller.level1.fz_ref, tmp / "plots",
-                            title, scenario.controller.force_law == "sliding_mode",
-                            phases=[PhaseConfig(p["name"], p["t0"], p["t1"]) for p in phases])
     (tmp / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
     (tmp / "bridge.json").write_text(json.dumps(_json_safe(bridge), indent=2) + "\n")
+    if plots and outcome is not None and outcome.controller_times.size and times.size > 1:
+        phases = [p for p in metrics.get("phases", []) if not p.get("too_short")]
+        try:  # a view of the results: a figure that fails loses nothing
+            write_plots(times, log, scenario.controller.level1.fz_ref, tmp / "plots", title,
+                        scenario.controller.force_law == "sliding_mode",
+                        phases=[PhaseConfig(p["name"], p["t0"], p["t1"]) for p in phases])
+        except Exception as e:  # noqa: BLE001
+            print(f"warning: plots/ was not written ({type(e).__name__}: {e})",
+                  file=sys.stderr)
+    write_page_or_warn(write_run_page, tmp)
     return metrics
 
 

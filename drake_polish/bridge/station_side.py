@@ -239,7 +239,7 @@ def _serve(scenario, prepared, options, faults, link, stream) -> StationOutcome:
                 started = True
         time.sleep(0.001)
 
-    scheduling = raise_priority()
+    scheduling = raise_priority(realtime=False)
     streams = {wire.COMMAND: StreamStats("command"), wire.CONTROLLER_LOG: StreamStats("log")}
     controller_log: Dict[float, dict] = {}
     command_delays, events = [], []

@@ -23,7 +23,8 @@ from drake_polish.errors import OutputExistsError
 # into its own.
 RUN_ENTRIES = {"metrics.json", "log.npz", "plots", "recording.html", "diagram.dot",
                "run.json", "index.html", "removal.npz", "bridge.json", "path.json",
-               "scenario.yaml"}
+               "scenario.yaml",
+               ".split"}  # a split run's raw logs, kept if its folder could not be written
 SWEEP_ENTRIES = {"sweep.yaml", "runs.csv", "runs.csv.tmp", "summary.md", "map.md", "plots",
                  "runs", "index.html"}
 # A folder of several runs (`drake-polish run` with several scenarios: the main job's

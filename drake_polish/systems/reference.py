@@ -71,10 +71,13 @@ class ReferencePathConfig:
         require(self.shape in REFERENCE_SHAPES, "shape", self.shape,
                 f"is not a reference shape (choose one of {', '.join(REFERENCE_SHAPES)})")
         if self.center is not None:
-            require(len(self.center) == 2, "center", list(self.center), "needs x and y (m)")
+            require(len(self.center) == 2 and all(math.isfinite(c) for c in self.center),
+                    "center", list(self.center), "needs x and y, finite numbers (m)")
         if self.shape == "circle":
-            require(self.radius > 0, "radius", self.radius, "must be > 0 m")
-            require(self.period > 0, "period", self.period, "must be > 0 s")
+            require(0 < self.radius < math.inf, "radius", self.radius,
+                    "must be a finite number > 0 m")
+            require(0 < self.period < math.inf, "period", self.period,
+                    "must be a finite number > 0 s")
         require(self.lead_in >= 0 and math.isfinite(self.lead_in), "lead_in", self.lead_in,
                 "must be a finite number >= 0 s")
         if self.planned:

@@ -28,6 +28,22 @@ class FlatSurface:
         return min(max(x, x0), x1), min(max(y, y0), y1)
 
 
+def corner_radius(a, b, c, radius: float) -> float:
+    """The radius of the arc that rounds the corner at b between segments a-b and b-c: at
+    most `radius`, less where a segment is short (the tangent points never pass a
+    segment's middle); math.inf for no turn, 0 for a reversal."""
+    a, b, c = (np.asarray(p, dtype=float) for p in (a, b, c))
+    d_in, d_out = b - a, c - b
+    l_in, l_out = np.linalg.norm(d_in), np.linalg.norm(d_out)
+    turn = math.acos(max(-1.0, min(1.0, float(d_in @ d_out / (l_in * l_out)))))
+    if turn < 1e-6:
+        return math.inf
+    if turn > math.pi - 1e-6:
+        return 0.0
+    t = min(radius * math.tan(turn / 2), 0.5 * l_in, 0.5 * l_out)
+    return t / math.tan(turn / 2)
+
+
 def rounded(vertices: Sequence[Sequence[float]], radius,
             marks: Sequence[int] = ()) -> Tuple[np.ndarray, List[int]]:
     """The polyline through `vertices` (x, y) with every interior corner rounded by a
@@ -53,19 +69,13 @@ def rounded(vertices: Sequence[Sequence[float]], radius,
         l_in, l_out = np.linalg.norm(d_in), np.linalg.norm(d_out)
         u_in, u_out = d_in / l_in, d_out / l_out
         turn = math.acos(max(-1.0, min(1.0, float(u_in @ u_out))))
-        if turn < 1e-6:
-            points += _line(start, b)[1:]
+        r = corner_radius(a, b, c, radii[i])
+        if turn < 1e-6 or r == 0.0:  # straight on, or a reversal (no arc turns it: to the
+            points += _line(start, b)[1:]  # vertex and back)
             mark_index[i] = len(points) - 1
             start = b
             continue
-        # The tangent length t = r·tan(turn/2) within half of each segment beside it.
-        t = min(radii[i] * math.tan(turn / 2), 0.5 * l_in, 0.5 * l_out)
-        if turn > math.pi - 1e-6:  # a reversal: no arc turns it; go to the vertex and back
-            points += _line(start, b)[1:]
-            mark_index[i] = len(points) - 1
-            start = b
-            continue
-        r = t / math.tan(turn / 2)
+        t = r * math.tan(turn / 2)
         p_in, p_out = b - t * u_in, b + t * u_out
         points += _line(start, p_in)[1:]
         mark_index[i] = len(points) - 1

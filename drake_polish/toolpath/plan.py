@@ -149,7 +149,7 @@ def _layout(reference: ReferencePathConfig, surface, start_xy) -> Layout:
     if reference.shape == "boundary":
         return boundary(surface, reference.spacing, reference.margin, int(reference.loops),
                         start_xy)
-    return waypoints(surface, reference.file, start_xy)
+    return waypoints(surface, reference.file, start_xy, reference.speed)
 
 
 def check_on_part(plan: PlannedPath, step: float = 0.005):
