@@ -10,7 +10,7 @@ import pytest
 from drake_polish.cli import main
 from drake_polish.errors import OutputExistsError
 from drake_polish.experiments.output import (check_target, describe, is_run_folder,
-                                             is_sweep_folder, results_folder)
+                                             is_sweep_folder, is_tune_folder, results_folder)
 
 
 def fake_run(folder, metrics=None):
@@ -132,3 +132,26 @@ def test_a_folder_that_appears_while_a_run_goes_is_not_replaced(tmp_path, capsys
     assert len(beside) == 1
     assert json.loads((beside[0] / "metrics.json").read_text())["second"] is True
     assert str(beside[0]) in capsys.readouterr().err
+
+
+def test_only_the_projects_own_temporary_names_are_taken_for_its_files(tmp_path):
+    """A page or a run folder left half-written by a kill keeps a folder recognisable; a
+    user's hidden folder among a sweep's runs, or a folder in a study's trials, does not."""
+    sweep = tmp_path / "sweep"
+    (sweep / "runs").mkdir(parents=True)
+    (sweep / "sweep.yaml").write_text("kind: sweep\n")
+    (sweep / "runs.csv").write_text("run\n")
+    fake_run(sweep / "runs" / "seed=1")
+    (sweep / ".index.k3j2.html.tmp").write_text("half a page")
+    (sweep / "runs" / ".seed=2.abcd.tmp").mkdir()
+    assert is_sweep_folder(sweep)
+    (sweep / "runs" / ".git").mkdir()
+    assert not is_sweep_folder(sweep)
+    study = tmp_path / "study"
+    (study / "trials" / "0").mkdir(parents=True)
+    (study / "tune.yaml").write_text("kind: tune\n")
+    (study / "study.db").write_bytes(b"")
+    fake_run(study / "trials" / "0" / "seed=1")
+    assert is_tune_folder(study)
+    (study / "trials" / "0" / "photos").mkdir()
+    assert not is_tune_folder(study)

@@ -10,6 +10,7 @@ umask's), not the 0700 of a temporary folder.
 
 import contextlib
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -27,12 +28,25 @@ RUN_ENTRIES = {"metrics.json", "log.npz", "plots", "recording.html", "diagram.do
                ".split"}  # a split run's raw logs, kept if its folder could not be written
 SWEEP_ENTRIES = {"sweep.yaml", "runs.csv", "runs.csv.tmp", "summary.md", "map.md", "plots",
                  "runs", "index.html"}
-# A folder of several runs (`drake-polish run` with several scenarios: the main job's
-# results/) holds run folders and the comparison table.
-BATCH_FILES = {"comparison.md", "index.html"}
 
 
-def _umask() -> int:
+# The temporary names this project's writers use (tempfile's random part between): a
+# run's or a sweep's run folder while it is written (.<name>.XXXX.tmp), a page while it is
+# written (.index.XXXX.html.tmp). A folder holding one is still this project's.
+TEMPORARY = re.compile(r"^\.[^/]+\.tmp$")
+
+
+def current_umask() -> int:
+    """The process's umask, read without changing it (os.umask sets it to read it, which
+    races with any thread creating a file meanwhile); the setting way where /proc has
+    none."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -40,7 +54,7 @@ def _umask() -> int:
 
 def make_public(path: Path):
     """Gives a folder made by mkdtemp (0700) the permissions a plain mkdir would."""
-    os.chmod(path, 0o777 & ~_umask())
+    os.chmod(path, 0o777 & ~current_umask())
 
 
 def is_run_folder(path: Path) -> bool:
@@ -49,18 +63,21 @@ def is_run_folder(path: Path) -> bool:
     path = Path(path)
     if not ((path / "metrics.json").is_file() or (path / "path.json").is_file()):
         return False
-    return all(entry.name in RUN_ENTRIES for entry in path.iterdir())
+    return all(entry.name in RUN_ENTRIES or TEMPORARY.match(entry.name)
+               for entry in path.iterdir())
 
 
 def is_sweep_folder(path: Path) -> bool:
     path = Path(path)
     if not ((path / "sweep.yaml").is_file() and (path / "runs.csv").is_file()):
         return False
-    if not all(entry.name in SWEEP_ENTRIES for entry in path.iterdir()):
+    if not all(entry.name in SWEEP_ENTRIES or TEMPORARY.match(entry.name)
+               for entry in path.iterdir()):
         return False
     runs = path / "runs"
     return not runs.exists() or all(
-        is_run_folder(run) or run.name.startswith(".") for run in runs.iterdir())
+        is_run_folder(run) or (TEMPORARY.match(run.name) and run.is_dir())
+        for run in runs.iterdir())
 
 
 TUNE_ENTRIES = {"tune.yaml", "study.db", "study.db-journal", "trials", "trials.csv",
@@ -68,9 +85,19 @@ TUNE_ENTRIES = {"tune.yaml", "study.db", "study.db-journal", "trials", "trials.c
 
 
 def is_tune_folder(path: Path) -> bool:
+    """A tuning study's folder: its files, and under trials/ a folder per trial holding
+    the runs of its cases (run folders) and nothing else."""
     path = Path(path)
-    return ((path / "tune.yaml").is_file() and (path / "study.db").is_file()
-            and all(entry.name in TUNE_ENTRIES for entry in path.iterdir()))
+    if not ((path / "tune.yaml").is_file() and (path / "study.db").is_file()
+            and all(entry.name in TUNE_ENTRIES or TEMPORARY.match(entry.name)
+                    for entry in path.iterdir())):
+        return False
+    trials = path / "trials"
+    return not trials.exists() or all(
+        trial.is_dir() and all(is_run_folder(run) or (TEMPORARY.match(run.name) and
+                                                         run.is_dir())
+                               for run in trial.iterdir())
+        for trial in trials.iterdir())
 
 
 def describe(path: Path) -> str:

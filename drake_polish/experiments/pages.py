@@ -29,6 +29,8 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import quote
 
+from drake_polish.experiments.output import current_umask
+
 __all__ = ["comparison_page_html", "format_value", "is_page", "markdown_html",
            "run_page_html", "study_page_html", "sweep_page_html", "write_comparison_page",
            "write_page_or_warn", "write_run_page", "write_study_page", "write_sweep_page"]
@@ -250,12 +252,6 @@ def is_page(path: Path) -> bool:
         return False
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def _write_page(folder: Path, text: str) -> Path:
     """folder/index.html through a temporary file beside it, renamed over it: a reader
     never sees half a page. With the user's normal permissions (mkstemp's are 0600)."""
@@ -264,7 +260,7 @@ def _write_page(folder: Path, text: str) -> Path:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, target)
     except BaseException:
         try:

@@ -42,8 +42,9 @@ def removal_map(volumes: np.ndarray, grid: RemovalGrid, in_region) -> dict:
 
 
 def removal_metrics(removal_map_: dict, totals: dict) -> dict:
-    """metrics.json's `removal`: volume, mean depth, peak to valley, uniformity, coverage and
-    rate, over the region; and the conservation check's face sum."""
+    """metrics.json's `removal`: the volume and its rate per minute in contact over the whole
+    map; the mean depth, peak to valley, uniformity and coverage over the region; and the
+    conservation check's face sum."""
     figures = uniformity(removal_map_["depth_m"], removal_map_["region"])
     contact = totals["contact_time_s"]
     return {"volume_mm3": totals["volume_m3"] * 1e9, **figures,
