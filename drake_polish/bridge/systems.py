@@ -53,6 +53,12 @@ class WrenchPlayback(LeafSystem):
 
     Output port: wrench (6): the sample given to the sensor period of the context's time
     (the samples are the loop's, so the port depends on time only).
+
+    The samples live on this object, not in a Context: it is the process's I/O boundary,
+    as LcmSubscriberSystem's buffer of received messages is, and there is one Context (the
+    controller process's). What the diagram reads at a time is fixed before the diagram
+    reaches it: the loop calls schedule(t) before AdvanceTo(t), and a sample given to a
+    sensor period is never changed afterwards, so a value cached by time stays right.
     """
 
     def __init__(self, lcm, channel: str, sensor_period: float, window: int = 4):
