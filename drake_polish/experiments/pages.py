@@ -24,6 +24,7 @@ import math
 import os
 import re
 import struct
+import sys
 import tempfile
 from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
@@ -974,7 +975,6 @@ def write_page_or_warn(writer, *args) -> Optional[Path]:
     try:
         return writer(*args)
     except Exception as e:  # noqa: BLE001 -- a view of results, not the results
-        import sys
         print(f"warning: {args[0]}/{PAGE} was not written ({type(e).__name__}: {e})",
               file=sys.stderr)
         return None

@@ -40,9 +40,10 @@ from drake_polish.experiments.output import check_target
 from drake_polish.experiments.pages import write_page_or_warn, write_study_page
 from drake_polish.experiments.progress import STDERR, ProgressLine, bar, resolve_stream
 from drake_polish.experiments.sweep import write_run_folder
+from drake_polish.experiments.sweep_spec import merge
 from drake_polish.experiments.sweep_tables import FINISHED, flatten_metrics
 from drake_polish.experiments.sweep_worker import read_json, run_one, task_result
-from drake_polish.experiments.tune_spec import Case, Tune, trial_hash
+from drake_polish.experiments.tune_spec import Case, Tune, set_parameter, trial_hash
 
 PENALTY = 1e6  # an objective of an infeasible trial (samplers without constraints)
 
@@ -388,8 +389,6 @@ def write_outputs(tune: Tune, study, out_dir: Path):
 def best_scenario_data(tune: Tune, params: dict) -> dict:
     """The scenario a trial's parameters make: the base with the overrides and them (the
     cases were its test conditions, not part of it)."""
-    from drake_polish.experiments.sweep_spec import merge
-    from drake_polish.experiments.tune_spec import set_parameter
     data = merge(tune.base_data, tune.overrides)
     for parameter in tune.parameters:
         data = set_parameter(data, parameter.path, params[parameter.name])

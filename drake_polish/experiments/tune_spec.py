@@ -26,6 +26,7 @@ axis) it names.
 """
 
 import dataclasses
+import itertools
 import math
 import re
 from pathlib import Path
@@ -235,7 +236,6 @@ def load_tune(path: Path) -> Tune:
 
 
 def _cases(axes: List[Axis]) -> List[Case]:
-    import itertools
     if not axes:
         return [Case("run", {}, {})]
     cases = []

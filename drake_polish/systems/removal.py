@@ -86,7 +86,7 @@ class ProcessConfig:
     sample_period: Optional[float] = None
     tool_motion: ToolMotionConfig = dataclasses.field(default_factory=ToolMotionConfig)
 
-    def validate(self, tool_side: float = 0.043):
+    def validate(self, tool_side: float = TOOL_FACE_SIDE):
         require(0 <= self.preston_coefficient < math.inf, "preston_coefficient",
                 self.preston_coefficient, "must be a finite number >= 0 (m²/N)")
         require(0 < self.grid <= tool_side, "grid", self.grid,
