@@ -7,6 +7,9 @@ no licence for it: read it locally, do not redistribute it. Prints Markdown tabl
 
     python3 scripts/real_sawyer_bag.py /tmp/real_SMC.bag [--fz-ref -15] [--plot out.png]
 
+The spectra and the statistics a run's metrics name (fz_std_N, fz_power_<band>, fz_peak_hz,
+fxy_std_N) are drake_polish.core.spectrum's, one implementation for both.
+
 The same statistics of a simulated run, for comparison (its log.npz: the filtered wrench
 at the control period, 50 Hz), over its first T seconds:
 
@@ -16,6 +19,9 @@ import argparse
 import sys
 
 import numpy as np
+
+from drake_polish.core import spectrum
+from drake_polish.core.spectrum import amplitude_spectrum, top_peaks
 
 BANDS_HZ = [(0.0, 0.5), (0.5, 2.0), (2.0, 10.0), (10.0, np.inf)]
 CHANNELS = ["Fx", "Fy", "Fz", "Tx", "Ty", "Tz"]
@@ -60,23 +66,9 @@ def load_simulation(path, t_max=None):
     return t[keep], t[keep], w[keep], f"simulation {path}"
 
 
-def amplitude_spectrum(x, fs):
-    """Hann-windowed one-sided spectrum: amplitude of a sine in signal units, and power."""
-    window = np.hanning(len(x))
-    spec = np.fft.rfft((x - x.mean()) * window)
-    return np.fft.rfftfreq(len(x), 1 / fs), 2 * np.abs(spec) / window.sum(), np.abs(spec) ** 2
-
-
-def top_peaks(freq, amp, count=5):
-    """Local maxima of the amplitude spectrum, largest first (DC bin excluded)."""
-    idx = [i for i in range(2, len(amp) - 1) if amp[i] > amp[i - 1] and amp[i] >= amp[i + 1]]
-    return [(freq[i], amp[i]) for i in sorted(idx, key=lambda i: -amp[i])[:count]]
-
-
 def band_fractions(freq, power):
     """Share of the (mean-removed) variance in each band of BANDS_HZ."""
-    power = np.where(freq > 0, power, 0.0)  # the DC bin is the removed mean's leakage only
-    return [power[(freq >= lo) & (freq < hi)].sum() / power.sum() for lo, hi in BANDS_HZ]
+    return spectrum.band_fractions(freq, power, BANDS_HZ)
 
 
 def rotation(fx, fy, fs):
@@ -136,7 +128,31 @@ def report(t, received, w, topic, fz_ref):
         freq, amp, power = amplitude_spectrum(w[steady, k], fs)
         peaks = ", ".join(f"{f:.3f} ({a:.3g})" for f, a in top_peaks(freq, amp))
         row(CHANNELS[k], peaks, *(f"{b:.1%}" for b in band_fractions(freq, power)))
+    print("\n## The statistics a run's metrics name (core.spectrum; a tune file matches them)\n")
+    statistics_table(w[steady], fs)
     return steady, fs
+
+
+# The rate a run's metrics see: its log at the control period (the authors' loop, 50 Hz).
+CONTROL_HZ = 50.0
+
+
+def statistics_table(w, fs):
+    """force_statistics of the window at the file's rate and, for a faster stream, as a 50 Hz
+    loop reads it (every k-th sample): the rate a simulated run's log has."""
+    columns = [(f"{fs:.0f} Hz (the file's)", force_statistics_of(w, fs, 1))]
+    factor = int(round(fs / CONTROL_HZ))
+    if factor > 1:
+        columns.append((f"{fs / factor:.0f} Hz (1 sample in {factor})",
+                        force_statistics_of(w, fs, factor)))
+    row("statistic", *(name for name, _ in columns)), row(*["---"] * (1 + len(columns)))
+    for key in spectrum.STATISTICS:
+        row(key, *(f"{stats[key]:.3f}" if key in stats else "n/a" for _, stats in columns))
+
+
+def force_statistics_of(w, fs, factor):
+    d = spectrum.decimate(w, factor)
+    return spectrum.force_statistics(d[:, 2], d[:, 0], d[:, 1], fs / factor)
 
 
 def plot(path, t, w, fz_ref, steady, fs, title):

@@ -5,6 +5,7 @@ from typing import Dict, Optional
 
 import numpy as np
 
+from drake_polish.core.spectrum import force_statistics
 from drake_polish.systems.ground_truth import GroundTruthView
 
 CONTACT_THRESHOLD_N = 1.0
@@ -71,9 +72,16 @@ def xy_errors_in_plate(log: Dict[str, np.ndarray], X_W_base: np.ndarray,
     return errors
 
 
-def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True) -> Dict[str, float]:
+def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True,
+                   period: Optional[float] = None) -> Dict[str, float]:
     """The metric set over the samples in `mask` (the switching gain's range only for the
-    sliding mode: the baselines have none)."""
+    sliding mode: the baselines have none).
+
+    With the log's sample period (s), also the force's spectral statistics
+    (core.spectrum.force_statistics: fz_std_N, fz_power_<band>, fz_peak_hz, fxy_std_N)
+    over the samples of `mask` in contact (|Fz| >= CONTACT_THRESHOLD_N), taken as one
+    sequence at that period; omitted with fewer than core.spectrum.MIN_SAMPLES of them.
+    """
     if not np.any(mask):
         return {"samples": 0}
     Fz = log["wrench"][2, mask]
@@ -100,6 +108,10 @@ def window_metrics(log, mask, fz_ref, xy_err, sliding_mode=True) -> Dict[str, fl
         # The smoothness of the command: the sliding mode's ±W̄u⁺/Kc switching against a
         # linear law's demand (m/s² along the tool axis).
         result["accel_z_rms"] = float(np.sqrt(np.mean(log["level1_acceleration"][0, mask] ** 2)))
+    if period is not None and period > 0:
+        touching = mask & (np.abs(log["wrench"][2]) >= CONTACT_THRESHOLD_N)
+        wrench = log["wrench"][:, touching]
+        result.update(force_statistics(wrench[2], wrench[0], wrench[1], 1.0 / period))
     if sliding_mode:
         result["gain"] = {"min": float(gain_z.min()), "max": float(gain_z.max()),
                           "median": float(np.median(gain_z)), "final": float(gain_z[-1])}
@@ -133,15 +145,16 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
     contact = (times >= t_engaged) if t_engaged is not None else np.zeros_like(engaged)
     if t_abort is not None:
         contact &= times <= t_abort
+    period = float(times[1] - times[0]) if times.size > 1 else 0.0
     rising = reengagement_indices(engaged)
     if t_abort is not None:
         rising = rising[times[rising] <= t_abort]
     result = {"t_engaged": t_engaged, "reengagements": int(rising.size),
               "reengagement_times": [float(times[i]) for i in rising],
-              "contact_phase": window_metrics(log, contact, fz_ref, xy_err, sliding_mode)}
+              "contact_phase": window_metrics(log, contact, fz_ref, xy_err, sliding_mode,
+                                              period)}
     result["phases"], result["warnings"] = [], []
     t_end = float(times[-1])
-    period = float(times[1] - times[0]) if times.size > 1 else 0.0
     for phase in phases:
         # Clipped to the run: a short run (--duration) reports what it has of a phase.
         t0, t1 = min(phase.t0, t_end), min(phase.t1, t_end)
@@ -155,6 +168,6 @@ def compute_metrics(log, times, fz_ref, X_W_base, phases=(), t_abort: Optional[f
                 f"samples in contact in this run (to {t_end:g} s): too short to report "
                 f"(less than {MIN_PHASE_SECONDS:g} s)")
         else:
-            entry.update(window_metrics(log, mask, fz_ref, xy_err, sliding_mode))
+            entry.update(window_metrics(log, mask, fz_ref, xy_err, sliding_mode, period))
         result["phases"].append(entry)
     return result
