@@ -174,9 +174,41 @@ def test_a_phase_objective_must_name_a_phase(tmp_path):
         load_tune(path)
 
 
+def test_a_phase_match_may_name_statistics_with_dots_in_them(tmp_path):
+    """fz_power_0.1_0.5 and gain.max hold dots: a phase's metric is read to the end."""
+    path = tmp_path / "match.yaml"
+    path.write_text("kind: tune\nbase: comparison_asg\nparameters:\n"
+                    "  mu: {path: controller.switching_gain.mu, low: 0.01, high: 0.1}\n"
+                    "objectives:\n  - match: {phase.supported.fz_power_0.1_0.5: 0.14, "
+                    "phase.corner lifted.gain.max: 0.02, fz_peak_hz: 0.83}\n")
+    tune = load_tune(path)
+    assert list(tune.objectives[0].match) == ["phase.supported.fz_power_0.1_0.5",
+                                              "phase.corner lifted.gain.max", "fz_peak_hz"]
+    path.write_text(path.read_text().replace("fz_power_0.1_0.5", "fz_power_0.1_0.6"))
+    with pytest.raises(ScenarioError, match="is not a metric"):
+        load_tune(path)
+
+
 def test_every_shipped_tune_file_loads():
     from drake_polish.model_paths import scenarios_dir
     files = sorted((scenarios_dir() / "tunes").glob("*.yaml"))
     assert files
     for path in files:
+        load_tune(path)
+
+
+def test_a_list_parameter_sets_one_value_for_every_joint(tmp_path):
+    """list: true puts [value] at the path (one bandwidth for all joints), in every run and
+    in best.yaml's scenario; a non-boolean list is refused naming the key."""
+    from drake_polish.experiments.tune import best_scenario_data
+    path = tmp_path / "servo.yaml"
+    path.write_text("kind: tune\nbase: comparison_asg\nparameters:\n"
+                    "  servo: {path: station.servo.bandwidth_hz, low: 5, high: 30, list: true}\n"
+                    "objectives:\n  - {metric: force_rms_error_N}\n")
+    tune = load_tune(path)
+    data = tune.run_data({"servo": 12.5}, tune.cases[0])
+    assert data["station"]["servo"]["bandwidth_hz"] == [12.5]
+    assert best_scenario_data(tune, {"servo": 7.0})["station"]["servo"]["bandwidth_hz"] == [7.0]
+    path.write_text(path.read_text().replace("list: true", "list: yes please"))
+    with pytest.raises(ScenarioError, match="parameters.servo.list"):
         load_tune(path)

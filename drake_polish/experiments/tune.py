@@ -381,7 +381,8 @@ def best_scenario_data(tune: Tune, params: dict) -> dict:
     from drake_polish.experiments.tune_spec import set_parameter
     data = merge(tune.base_data, tune.overrides)
     for parameter in tune.parameters:
-        data = set_parameter(data, parameter.path, params[parameter.name])
+        data = set_parameter(data, parameter.path,
+                             parameter.scenario_value(params[parameter.name]))
     data["name"] = f"{tune.name}_trial_{params.get('_number', 'best')}"
     return data
 

@@ -11,6 +11,7 @@
       mu: {path: controller.switching_gain.mu, low: 0.002, high: 0.2, log: true}
       relax: {path: controller.switching_gain.relax_samples, low: 1, high: 4, int: true}
       law: {path: controller.switching_gain.law, choices: [M5, EQ]}
+      servo: {path: station.servo.bandwidth_hz, low: 5, high: 30, list: true}  # [value]
     objectives:                     # a metric as runs.csv names it; how the cases combine
       - {metric: phase.held.force_rms_error_N, direction: minimize, combine: max}
     constraints:                    # metric <= max and/or >= min, over the combined cases
@@ -67,6 +68,11 @@ class Parameter:
     log: bool = False
     integer: bool = False
     choices: Optional[List[Any]] = None
+    as_list: bool = False           # the path takes a one-value list: [value]
+
+    def scenario_value(self, value):
+        """What the scenario gets at `path` for the sampled value."""
+        return [value] if self.as_list else value
 
 
 @dataclasses.dataclass
@@ -127,7 +133,8 @@ class Tune:
         """The scenario data of one trial's run of one case."""
         data = merge(merge(merge(self.base_data, self.overrides), case.settings), {})
         for parameter in self.parameters:
-            data = set_parameter(data, parameter.path, params[parameter.name])
+            data = set_parameter(data, parameter.path,
+                                 parameter.scenario_value(params[parameter.name]))
         return data
 
     def resolved(self) -> dict:
@@ -274,10 +281,14 @@ def _parameters(data, fail) -> List[Parameter]:
         key = f"parameters.{name}"
         if not isinstance(spec, dict):
             fail(key, spec, "should be a mapping with path and low/high or choices")
-        unknown = set(spec) - {"path", "low", "high", "log", "int", "choices"}
+        unknown = set(spec) - {"path", "low", "high", "log", "int", "choices", "list"}
         if unknown:
             fail(f"{key}.{sorted(unknown)[0]}", None,
-                 "unknown key (known here: path, low, high, log, int, choices)")
+                 "unknown key (known here: path, low, high, log, int, choices, list)")
+        if not isinstance(spec.get("list", False), bool):
+            fail(f"{key}.list", spec["list"], "should be true or false (true: the path "
+                                              "takes [value], e.g. one value for all joints)")
+        as_list = spec.get("list", False)
         path = spec.get("path")
         if not isinstance(path, str) or not _PATH.fullmatch(path):
             fail(f"{key}.path", path, "should be a dotted key of the scenario (e.g. "
@@ -286,7 +297,7 @@ def _parameters(data, fail) -> List[Parameter]:
             choices = spec["choices"]
             if not isinstance(choices, list) or len(choices) < 2:
                 fail(f"{key}.choices", choices, "should be a list of at least two values")
-            parameters.append(Parameter(name, path, choices=list(choices)))
+            parameters.append(Parameter(name, path, choices=list(choices), as_list=as_list))
             continue
         low, high = spec.get("low"), spec.get("high")
         for bound, value in (("low", low), ("high", high)):
@@ -300,7 +311,8 @@ def _parameters(data, fail) -> List[Parameter]:
             fail(f"{key}.low", low, "should be > 0 for a log scale")
         if integer and (int(low) != low or int(high) != high):
             fail(f"{key}.low", low, "and high should be whole numbers for int: true")
-        parameters.append(Parameter(name, path, float(low), float(high), log, integer))
+        parameters.append(Parameter(name, path, float(low), float(high), log, integer,
+                                    as_list=as_list))
     return parameters
 
 
@@ -317,8 +329,12 @@ def check_metric(name, key, fail, phases):
     """A metric name as runs.csv has it (fail otherwise, saying what there is)."""
     if name in WINDOW_METRICS or name in RUN_METRICS:
         return
-    match = re.fullmatch(r"phase\.(.+)\.([^.]+(?:\.[a-z]+)?)", str(name))
-    if match and match.group(2) in WINDOW_METRICS:
+    # phase.<phase>.<metric>: a metric's name may hold dots itself (gain.max,
+    # fz_power_0.1_0.5), a phase's too: the metric is the longest known ending.
+    endings = sorted((m for m in WINDOW_METRICS if str(name).endswith("." + m)), key=len)
+    match = re.fullmatch(r"phase\.(.+)\.(" + re.escape(endings[-1]) + ")",
+                         str(name)) if endings else None
+    if match:
         if match.group(1) in phases:
             return
         fail(key, name, f"names no phase of the scenario (its phases: "
