@@ -41,25 +41,30 @@ def read_scenario_data(path: Path) -> dict:
 # The keys of a scenario that name a file: a relative name is taken from the folder of the
 # file that names it (the scenario's, or a sweep's for its overrides and axes).
 FILE_KEYS = (("station", "part", "file"), ("reference", "file"))
+# ... and keys that name a file only when it ends so (else a shipped name): station.profile.
+NAME_OR_FILE_KEYS = ((("station", "profile"), (".yaml", ".yml")),)
 
 
 def resolve_relative_files(data: dict, folder: Path) -> dict:
-    """Scenario data with every relative file of FILE_KEYS taken from `folder`; the data
-    itself is not changed."""
+    """Scenario data with every relative file of FILE_KEYS (and of NAME_OR_FILE_KEYS) taken
+    from `folder`; the data itself is not changed."""
     for path in FILE_KEYS:
         data = _resolve_file(data, path, Path(folder))
+    for path, suffixes in NAME_OR_FILE_KEYS:
+        data = _resolve_file(data, path, Path(folder), suffixes)
     return data
 
 
-def _resolve_file(data, path, folder: Path):
+def _resolve_file(data, path, folder: Path, suffixes=None):
     if not isinstance(data, dict) or path[0] not in data:
         return data
     if len(path) == 1:
         value = data[path[0]]
-        if isinstance(value, str) and value and not Path(value).is_absolute():
+        if isinstance(value, str) and value and not Path(value).is_absolute() and (
+                suffixes is None or value.endswith(suffixes)):
             return dict(data, **{path[0]: str((folder / value).resolve())})
         return data
-    inner = _resolve_file(data[path[0]], path[1:], folder)
+    inner = _resolve_file(data[path[0]], path[1:], folder, suffixes)
     return data if inner is data[path[0]] else dict(data, **{path[0]: inner})
 
 

@@ -32,6 +32,7 @@ from drake_polish.controller import ControllerConfig, PolishingControllerConfig
 from drake_polish.core.design import Severity, check_design
 from drake_polish.errors import ConfigError, ScenarioError, prefixed, require
 from drake_polish.station import PreparedStation, StationConfig, prepare_station
+from drake_polish.station_profiles import apply_station_profile
 from drake_polish.systems.reference import ReferencePathConfig
 from drake_polish.systems.removal import ProcessConfig
 from drake_polish.systems.sensor_faults import FaultsConfig
@@ -93,7 +94,9 @@ class PolishingScenario:
 # Loading: read, type, check. Nothing is written.
 
 def polishing_scenario_from_data(data: dict, source: str = ""):
-    """(scenario, warnings) of polishing scenario data: the schema, then the rules."""
+    """(scenario, warnings) of polishing scenario data: its station profile's values under
+    its own (drake_polish.station_profiles), the schema, then the rules."""
+    data = apply_station_profile(data, source)
     scenario = typed_from_data(data, PolishingScenario, source)
     return scenario, check_polishing_scenario(scenario, source)
 

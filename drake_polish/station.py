@@ -169,6 +169,11 @@ class StationConfig:
         start: where the tool starts: checked before every run, or computed
             (StartConfig; drake_polish.start).
         part: the part: the flat plate, or a curved shell (PartConfig; drake_polish.part).
+        profile: the station profile the values start from, a shipped name
+            (diagrams/stations/<name>.yaml) or a .yaml file; empty: the defaults here. It is
+            applied when scenario data is loaded (drake_polish.station_profiles: the
+            profile's values under the file's own station keys); in a StationConfig built
+            in code it is only a record.
     """
     plant: MultibodyPlantConfig = dataclasses.field(default_factory=lambda: MultibodyPlantConfig(
         time_step=DEFAULT_PLANT_STEP, discrete_contact_approximation="lagged",
@@ -180,6 +185,7 @@ class StationConfig:
     plate_support: PlateSupportConfig = dataclasses.field(default_factory=PlateSupportConfig)
     start: StartConfig = dataclasses.field(default_factory=StartConfig)
     part: PartConfig = dataclasses.field(default_factory=PartConfig)
+    profile: str = ""
 
     def surface(self):
         """The part's working surface (drake_polish.part.Surface; None: the flat plate).

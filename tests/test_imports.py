@@ -17,7 +17,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "drake_polish"
 
 # What a process that only runs the controller against a robot must not load.
-SIMULATOR = ("drake_polish.station", "drake_polish.part", "drake_polish.start",
+SIMULATOR = ("drake_polish.station", "drake_polish.station_profiles", "drake_polish.part",
+             "drake_polish.start",
              "drake_polish.toolpath",
              "drake_polish.scenario", "drake_polish.diagram", "drake_polish.experiments",
              "drake_polish.cli", "drake_polish.systems.plate_support",
@@ -28,7 +29,7 @@ LAYERS = [
     ("drake_polish.errors", "drake_polish.model_paths", "drake_polish.core"),
     ("drake_polish.systems", "drake_polish.cell", "drake_polish.config_io"),
     ("drake_polish.part", "drake_polish.start", "drake_polish.station",
-     "drake_polish.controller", "drake_polish.kinematics", "drake_polish.design_cli",
+     "drake_polish.station_profiles", "drake_polish.controller", "drake_polish.kinematics", "drake_polish.design_cli",
      "drake_polish.toolpath"),
     ("drake_polish.scenario",),
     ("drake_polish.diagram",),
