@@ -212,3 +212,44 @@ def test_a_list_parameter_sets_one_value_for_every_joint(tmp_path):
     path.write_text(path.read_text().replace("list: true", "list: yes please"))
     with pytest.raises(ScenarioError, match="parameters.servo.list"):
         load_tune(path)
+
+
+@pytest.mark.slow
+def test_the_identification_studys_cases_are_the_authors_scenarios():
+    """identify_sawyer.yaml's SMC and PID cases run exactly diagrams/authors_smc.yaml and
+    authors_pid.yaml (but for their names, and the switching gain a PI does not use): the
+    study fits what the docs say it fits (a point's circle settings unused too)."""
+    from pydrake.common.yaml import yaml_dump_typed
+    from drake_polish.core.switching_gains import SwitchingGainConfig
+    from drake_polish.experiments.sweep_spec import merge
+    from drake_polish.scenario import polishing_scenario_from_data
+    repo = Path(__file__).resolve().parents[1] / "diagrams"
+    tune = load_tune(repo / "tunes" / "identify_sawyer.yaml")
+
+    def comparable(scenario):
+        scenario.name = scenario.description = ""
+        if scenario.controller.force_law != "sliding_mode":
+            scenario.controller.switching_gain = SwitchingGainConfig()
+        if scenario.reference.shape == "point":
+            scenario.reference.radius = scenario.reference.period = 0.0
+        return yaml_dump_typed(scenario)
+    for case in tune.cases:
+        data = merge(merge(tune.base_data, tune.overrides), case.settings)
+        expected = load_polishing_scenario(repo / f"authors_{case.labels['law'].lower()}.yaml")
+        assert comparable(polishing_scenario_from_data(data)[0]) == comparable(expected), \
+            case.name
+
+
+@pytest.mark.slow
+def test_the_wide_studys_pid_gains_start_from_the_design_rule():
+    """identify_sawyer_wide.yaml writes the PI's gains out (so that z's can vary): they are
+    the design rule's on the authors' Kc, to the three figures written."""
+    import numpy as np
+    from drake_polish.systems.pi_force_task import PIForceTaskConfig
+    repo = Path(__file__).resolve().parents[1] / "diagrams"
+    tune = load_tune(repo / "tunes" / "identify_sawyer_wide.yaml")
+    kp, ki = PIForceTaskConfig().gains(load_polishing_scenario(
+        repo / "authors_pid.yaml").controller.level1.kc)
+    pi = tune.overrides["controller"]["pi"]
+    np.testing.assert_allclose(pi["kp"], kp, rtol=2e-3)
+    np.testing.assert_allclose(pi["ki"], ki, rtol=2e-3)
