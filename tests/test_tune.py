@@ -187,6 +187,21 @@ def test_a_phase_objective_must_name_a_phase(tmp_path):
         load_tune(path)
 
 
+def test_a_phase_match_may_name_statistics_with_dots_in_them(tmp_path):
+    """fz_power_0.1_0.5 and gain.max hold dots: a phase's metric is read to the end."""
+    path = tmp_path / "match.yaml"
+    path.write_text("kind: tune\nbase: comparison_asg\nparameters:\n"
+                    "  mu: {path: controller.switching_gain.mu, low: 0.01, high: 0.1}\n"
+                    "objectives:\n  - match: {phase.supported.fz_power_0.1_0.5: 0.14, "
+                    "phase.corner lifted.gain.max: 0.02, fz_peak_hz: 0.83}\n")
+    tune = load_tune(path)
+    assert list(tune.objectives[0].match) == ["phase.supported.fz_power_0.1_0.5",
+                                              "phase.corner lifted.gain.max", "fz_peak_hz"]
+    path.write_text(path.read_text().replace("fz_power_0.1_0.5", "fz_power_0.1_0.6"))
+    with pytest.raises(ScenarioError, match="is not a metric"):
+        load_tune(path)
+
+
 def test_every_shipped_tune_file_loads():
     from drake_polish.model_paths import scenarios_dir
     files = sorted((scenarios_dir() / "tunes").glob("*.yaml"))
@@ -205,3 +220,61 @@ def test_resuming_with_another_tune_file_is_refused_and_keeps_the_study(tmp_path
         run_tune(_tune(tmp_path, trials=2, combine="mean"), out,
                  TuneOptions(workers=0, resume=True, progress_stream=None), stand_in)
     assert (out / "tune.yaml").read_text() == stored
+
+
+def test_a_list_parameter_sets_one_value_for_every_joint(tmp_path):
+    """list: true puts [value] at the path (one bandwidth for all joints), in every run and
+    in best.yaml's scenario; a non-boolean list is refused naming the key."""
+    from drake_polish.experiments.tune import best_scenario_data
+    path = tmp_path / "servo.yaml"
+    path.write_text("kind: tune\nbase: comparison_asg\nparameters:\n"
+                    "  servo: {path: station.servo.bandwidth_hz, low: 5, high: 30, list: true}\n"
+                    "objectives:\n  - {metric: force_rms_error_N}\n")
+    tune = load_tune(path)
+    data = tune.run_data({"servo": 12.5}, tune.cases[0])
+    assert data["station"]["servo"]["bandwidth_hz"] == [12.5]
+    assert best_scenario_data(tune, {"servo": 7.0})["station"]["servo"]["bandwidth_hz"] == [7.0]
+    path.write_text(path.read_text().replace("list: true", "list: yes please"))
+    with pytest.raises(ScenarioError, match="parameters.servo.list"):
+        load_tune(path)
+
+
+@pytest.mark.slow
+def test_the_identification_studys_cases_are_the_authors_scenarios():
+    """identify_sawyer.yaml's SMC and PID cases run exactly diagrams/authors_smc.yaml and
+    authors_pid.yaml (but for their names, and the switching gain a PI does not use): the
+    study fits what the docs say it fits (a point's circle settings unused too)."""
+    from pydrake.common.yaml import yaml_dump_typed
+    from drake_polish.core.switching_gains import SwitchingGainConfig
+    from drake_polish.experiments.sweep_spec import merge
+    from drake_polish.scenario import polishing_scenario_from_data
+    repo = Path(__file__).resolve().parents[1] / "diagrams"
+    tune = load_tune(repo / "tunes" / "identify_sawyer.yaml")
+
+    def comparable(scenario):
+        scenario.name = scenario.description = ""
+        if scenario.controller.force_law != "sliding_mode":
+            scenario.controller.switching_gain = SwitchingGainConfig()
+        if scenario.reference.shape == "point":
+            scenario.reference.radius = scenario.reference.period = 0.0
+        return yaml_dump_typed(scenario)
+    for case in tune.cases:
+        data = merge(merge(tune.base_data, tune.overrides), case.settings)
+        expected = load_polishing_scenario(repo / f"authors_{case.labels['law'].lower()}.yaml")
+        assert comparable(polishing_scenario_from_data(data)[0]) == comparable(expected), \
+            case.name
+
+
+@pytest.mark.slow
+def test_the_wide_studys_pid_gains_start_from_the_design_rule():
+    """identify_sawyer_wide.yaml writes the PI's gains out (so that z's can vary): they are
+    the design rule's on the authors' Kc, to the three figures written."""
+    import numpy as np
+    from drake_polish.systems.pi_force_task import PIForceTaskConfig
+    repo = Path(__file__).resolve().parents[1] / "diagrams"
+    tune = load_tune(repo / "tunes" / "identify_sawyer_wide.yaml")
+    kp, ki = PIForceTaskConfig().gains(load_polishing_scenario(
+        repo / "authors_pid.yaml").controller.level1.kc)
+    pi = tune.overrides["controller"]["pi"]
+    np.testing.assert_allclose(pi["kp"], kp, rtol=2e-3)
+    np.testing.assert_allclose(pi["ki"], ki, rtol=2e-3)

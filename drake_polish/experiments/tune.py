@@ -391,7 +391,8 @@ def best_scenario_data(tune: Tune, params: dict) -> dict:
     cases were its test conditions, not part of it)."""
     data = merge(tune.base_data, tune.overrides)
     for parameter in tune.parameters:
-        data = set_parameter(data, parameter.path, params[parameter.name])
+        data = set_parameter(data, parameter.path,
+                             parameter.scenario_value(params[parameter.name]))
     data["name"] = f"{tune.name}_trial_{params.get('_number', 'best')}"
     return data
 
