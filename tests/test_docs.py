@@ -52,7 +52,8 @@ def test_every_command_the_docs_show_parses_and_names_what_exists(page, number, 
     try:
         if args.command in ("run", "bench"):
             for name in args.scenarios:
-                resolve_scenario(name)
+                if not name.startswith("results/"):  # else written by a command above it
+                    resolve_scenario(name)
         elif args.command == "sweep":
             resolve_sweep(args.sweep)
     except UsageError as error:

@@ -17,7 +17,7 @@ from drake_polish.experiments.sweep_worker import run_one
 SWEEP_2X2 = """kind: sweep
 name: two_by_two
 base: comparison_asg
-overrides: {duration: 3.5, phases: [{name: start, t0: 0.0, t1: 3.5}]}
+overrides: {duration: 4.5, phases: [{name: start, t0: 0.0, t1: 4.5}]}
 axes:
   law:
     FSG: {controller: {switching_gain: {law: FSG}}}
@@ -46,7 +46,7 @@ def test_resolve_is_every_combination_with_readable_unique_names(tmp_path):
                                       "law=ASG__seed=1", "law=ASG__seed=2"]
     assert runs[0].data["controller"]["switching_gain"]["law"] == "FSG"
     assert runs[2].data["controller"]["switching_gain"]["mu"] == 0.02
-    assert runs[3].data["seed"] == 2 and runs[3].data["duration"] == 3.5
+    assert runs[3].data["seed"] == 2 and runs[3].data["duration"] == 4.5
     # the base's other keys survive the merge
     assert runs[0].data["controller"]["level2"]["tracked_axes"] == ["x", "y", "gamma"]
     assert len({r.hash for r in runs}) == 4
@@ -212,7 +212,7 @@ def test_a_killed_worker_loses_no_run(tmp_path, separate_cluster):
     worker and every run completes."""
     cluster, client = separate_cluster
     text = SWEEP_2X2.replace("values: [1, 2]", "values: [1, 2, 3]").replace(
-        "duration: 3.5", "duration: 2.5")
+        "duration: 4.5", "duration: 2.5")
     path = write(tmp_path, text)
     out = tmp_path / "out"
     pids = list(client.run(os.getpid).values())
@@ -246,7 +246,7 @@ def test_shipped_sweep_loads_and_checks():
     assert len(runs) == 6
 
 
-@pytest.mark.parametrize("name, count", [
+SHIPPED_SWEEPS = dict([
     ("law_by_seed", 6), ("force_laws_dynamic", 5), ("force_laws_reorientation", 5),
     ("force_laws_faults_ride_through", 5), ("hand_disturbance", 75),
     ("hand_disturbance_baselines", 45), ("hand_disturbance_late_lift", 24),
@@ -254,7 +254,10 @@ def test_shipped_sweep_loads_and_checks():
     ("asg_variants", 75), ("unmodeled_dynamics", 72), ("lift_rate", 9),
     ("operator_push", 12), ("tilted_starts", 7), ("curved_parts", 11),
     ("part_resolution", 30), ("raster_spacing", 6), ("removal_by_law", 15),
-    ("removal_spacing", 6)])
+    ("removal_spacing", 6), ("identified_check", 8), ("identified_station", 10)])
+
+
+@pytest.mark.parametrize("name, count", SHIPPED_SWEEPS.items())
 def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
     """Every sweep in diagrams/sweeps/ resolves to its grid and each run is a valid
     scenario (nothing is simulated)."""
@@ -268,12 +271,7 @@ def test_every_shipped_sweep_loads_and_every_run_checks(name, count):
 def test_every_sweep_file_is_in_the_list_above():
     from drake_polish.model_paths import scenarios_dir
     names = {p.stem for p in (scenarios_dir() / "sweeps").glob("*.yaml")}
-    assert names == {"law_by_seed", "force_laws_dynamic", "force_laws_reorientation",
-                     "force_laws_faults_ride_through", "hand_disturbance",
-                     "hand_disturbance_baselines", "hand_disturbance_late_lift",
-                     "hand_drift_band", "asg_variants", "unmodeled_dynamics", "lift_rate", "operator_push",
-                     "tilted_starts", "curved_parts", "part_resolution", "raster_spacing",
-                     "removal_by_law", "removal_spacing"}
+    assert names == set(SHIPPED_SWEEPS)
 
 
 @pytest.mark.slow

@@ -34,6 +34,7 @@ import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from drake_polish.config_io import resolve_relative_files
 from drake_polish.errors import UsageError
 from drake_polish.experiments.executor import Completions, dask_client
 from drake_polish.experiments.output import check_target
@@ -167,7 +168,8 @@ def run_tune(tune: Tune, out_dir: Path, options: TuneOptions = TuneOptions(),
         shutil.rmtree(out_dir)
     resolved = yaml.safe_dump(tune.resolved(), sort_keys=False)
     if options.resume and (out_dir / "tune.yaml").is_file() \
-            and (out_dir / "tune.yaml").read_text() != resolved:
+            and not _same_study(yaml.safe_load((out_dir / "tune.yaml").read_text()),
+                                tune.resolved()):
         # Optuna would mix other parameters or objectives into the stored study.
         raise UsageError("holds a study of another tune file (or of this one before it "
                          "changed): resume it with the file it was started with, or give "
@@ -386,6 +388,16 @@ def write_outputs(tune: Tune, study, out_dir: Path):
     write_page_or_warn(write_study_page, out_dir)  # index.html: the study on one page
 
 
+def _same_study(stored, resolved: dict) -> bool:
+    """Whether a study's stored tune.yaml asks what `resolved` asks. Where the files lie is
+    left out: a shipped base resolves into wherever the package is installed, and a study
+    moved with its tune file is the same study."""
+    def asked(spec):
+        return {k: v for k, v in spec.items() if k not in ("source", "base")} \
+            if isinstance(spec, dict) else spec
+    return asked(stored) == asked(resolved)
+
+
 def best_scenario_data(tune: Tune, params: dict) -> dict:
     """The scenario a trial's parameters make: the base with the overrides and them (the
     cases were its test conditions, not part of it)."""
@@ -394,7 +406,8 @@ def best_scenario_data(tune: Tune, params: dict) -> dict:
         data = set_parameter(data, parameter.path,
                              parameter.scenario_value(params[parameter.name]))
     data["name"] = f"{tune.name}_trial_{params.get('_number', 'best')}"
-    return data
+    # best.yaml lives in the study's folder, not beside the tune file: its files absolute.
+    return resolve_relative_files(data, Path(tune.source).parent)
 
 
 def _write_scenario(tune: Tune, trial, path: Path):
