@@ -15,7 +15,8 @@
 #     orientation was held, not force-controlled. Here: reference shape point; the PI acts
 #     on z, alpha and beta (the baseline's three rows; on the flat plate the torques stay
 #     near zero, where theirs stayed at their first value).
-#   * Fz,ref = -15 N, Ts = 20 ms, the same approach, Levels 2 and 3 as authors_smc.yaml.
+#   * Fz,ref = -15 N, Ts = 20 ms, the same approach, Levels 2 and 3 as authors_smc.yaml
+#     (underdamped by Section 6's own rule: loading warns so, and the file keeps them).
 # Fz standard deviation in the recording: 0.10 N (80 % of its variance above 10 Hz, a line
 # at 49.9 Hz: the force loop itself is calmer still); 0.21 N in PID_real.bag.
 kind: polishing

@@ -16,6 +16,8 @@
 #   * Level 2: a circle of 80 mm radius in 10.05 s (theta += 0.025 per tick, phase theta/2),
 #     their Kp = 5 on the pose error and Kpd = 3 on its rate (K_T,p = 5, K_T,v = 3 here).
 #   * Level 3: their Kq = 1 toward the start angles, Kqd = 0.5 on the joint speeds.
+#   Both levels are underdamped by Section 6's own rule (damping ratios 0.67 and 0.25):
+#   loading warns so, and the file keeps their gains.
 #   * The plate on the table throughout (the recording has no lift).
 # Not theirs: the start, the paper's q0 (the tool 14 mm above the plate; their script's start
 # angles put the flange 42 mm higher above a plate whose height is not recorded), and the

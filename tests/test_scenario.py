@@ -12,6 +12,8 @@ from drake_polish.config_io import scenario_kind
 from drake_polish.scenario import check_polishing_scenario, load_polishing_scenario
 
 SHIPPED = sorted(scenarios_dir().glob("*.yaml"))
+AUTHORS_GAINS = {name: ["Section 6 rule level2_damping", "Section 6 rule level3_damping"]
+                 for name in ("authors_smc", "authors_pid")}
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
@@ -22,7 +24,12 @@ def test_every_shipped_scenario_loads_and_validates(path):
         load_dc_motor_scenario(path)
     else:
         scenario = load_polishing_scenario(path)
-        assert check_polishing_scenario(scenario, str(path)) == []
+        warnings = check_polishing_scenario(scenario, str(path))
+        if path.stem in AUTHORS_GAINS:
+            # The authors' Levels 2 and 3 are underdamped by Section 6's rule: warned, kept.
+            assert [w.split(": ")[1] for w in warnings] == AUTHORS_GAINS[path.stem]
+        else:
+            assert warnings == []
 
 
 def test_comparison_files_differ_only_in_the_law():
