@@ -2,10 +2,13 @@
 # margin 30 mm, 20 mm/s) with removal by Preston's law (k_p = 1.362e-9 m²/N, a 2 mm grid),
 # on the flat plate, on the 0.5 m cylinder (passes across the axis), and on the flat plate
 # held up at a corner by a drifting hand (hand_held's disturbance: the corner raised 0.1 m
-# over 14-15 s and held with a 20 mm drift), with each of the five force laws at their
+# in a second and held with a 20 mm drift), with each of the five force laws at their
 # design-rule gains. The figures: the removal's non-uniformity (std/mean over the target
 # region), peak to valley and coverage, beside the force error; docs/removal.md compares
-# how the force error and the removal rank the laws.
+# how the force error and the removal rank the laws. The lift is at 4-5 s, while the tool is
+# still near the middle (hand_held's is at 14-15 s on its circle): at 14-15 s the raster has
+# the tool on its first pass beside the lifted corner, and all five laws were stopped there
+# at 14.42-14.44 s by a normal force of 45-47 N (docs/removal.md): the lift, not the law.
 kind: sweep
 name: removal_by_law
 description: >-
@@ -25,7 +28,7 @@ axes:
     hand:
       station:
         plate_support:
-          keyframes: [{time: 0.0, lift: 0.0}, {time: 14.0, lift: 0.0}, {time: 15.0, lift: 0.1}]
+          keyframes: [{time: 0.0, lift: 0.0}, {time: 4.0, lift: 0.0}, {time: 5.0, lift: 0.1}]
           hand: {drift_amplitude: 0.02, drift_bandwidth_hz: 0.5}
   law:
     FSG: {controller: {force_law: sliding_mode, switching_gain: {law: FSG}}}

@@ -37,7 +37,6 @@ import dataclasses
 import json
 import math
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -345,12 +344,7 @@ def _run(scenario, options, faults, link, stream) -> dict:
             pacer.wait()
             woke = time.monotonic()
             t = k * T
-            faults.run_time = t
-            if faults.kill_due():
-                os.kill(os.getpid(), signal.SIGKILL)
-            stall = faults.stall_due()
-            if stall:
-                time.sleep(stall)
+            faults.at(t)
             datagrams = pending + link.poll()
             pending = []
             for d in datagrams:

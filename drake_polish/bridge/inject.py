@@ -18,7 +18,10 @@ of what it sends and of itself; `run --split` hands every fault to both.
 """
 
 import dataclasses
+import os
 import random
+import signal
+import time
 from typing import List, Optional, Sequence
 
 from drake_polish.bridge.wire import STREAMS
@@ -114,6 +117,16 @@ class SendFaults:
 
     def kill_due(self) -> bool:
         return any(f.kind == "kill" and self.run_time >= f.value for f in self.faults)
+
+    def at(self, t: float):
+        """The loop is at run time t: a due kill kills this process (SIGKILL, no clean-up)
+        and a due stall or slowing sleeps here."""
+        self.run_time = t
+        if self.kill_due():
+            os.kill(os.getpid(), signal.SIGKILL)
+        stall = self.stall_due()
+        if stall:
+            time.sleep(stall)
 
     def stall_due(self) -> float:
         """Seconds to sleep now (0: none): each stall once, each slowing every time."""

@@ -31,7 +31,6 @@ import dataclasses
 import json
 import math
 import os
-import signal
 import sys
 import time
 from typing import Dict, List, Optional
@@ -254,12 +253,7 @@ def _serve(scenario, prepared, options, faults, link, stream) -> StationOutcome:
         if j > 0:
             pacer.wait()
         t = j * h
-        faults.run_time = t
-        if faults.kill_due():
-            os.kill(os.getpid(), signal.SIGKILL)
-        stall = faults.stall_due()
-        if stall:
-            time.sleep(stall)
+        faults.at(t)
         if j == 0:
             publish_now()          # the samples at t = 0, now that the clock runs
         datagrams = link.poll()

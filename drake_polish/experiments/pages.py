@@ -691,6 +691,26 @@ COLUMN_CLASSES = {"run": ' class="run"', "reason": ' class="reason"'}
 PHASE_COLUMN = re.compile(r"phase\.(.+?)\.(.+)")
 
 
+def _csv_cell(text: str, numeric: bool) -> str:
+    """A table cell: a number formatted, its full value kept to sort by and on hover."""
+    if numeric and text:
+        return (f'<td class="num" data-v="{_esc(text)}" title="{_esc(text)}">'
+                f"{_esc(format_value(_csv_value(text)))}</td>")
+    return f"<td>{_esc(text)}</td>"
+
+
+def _filtered_table(noun: str, example: str, head: str, body: List[str]) -> str:
+    """The sortable table with its filter box. The box and the hint on sorting need the
+    script: it shows them."""
+    data_noun = "" if noun == "runs" else f' data-noun="{noun}"'
+    return (f'<p class="filter" hidden><label>Filter the {noun}: <input type="search" '
+            f'data-filter="runs"{data_noun} placeholder="e.g. {example}"></label> '
+            "<output></output>"
+            f"<br>Click a column's header to sort the {noun} by it (again: the other way).</p>"
+            '<div class="table-box"><table id="runs" class="runs sortable-table">'
+            f"<thead>{head}</thead><tbody>{''.join(body)}</tbody></table></div>")
+
+
 def _runs_head(columns: List[str], numeric: Dict[str, bool], axes: List[str]) -> str:
     """The header: one sortable cell per column (data-index: its column). A phase's columns
     (phase.<name>.<metric>) go under one cell naming the phase, so that each says only its
@@ -739,18 +759,10 @@ def _runs_table(folder: Path, columns: List[str], rows: List[Dict[str, str]],
                 cells.append(f'<td class="{_status_class(text)}">{_esc(text)}</td>')
             elif c == "reason":  # one line; all of it on hover, and on the run's page
                 cells.append(f'<td class="reason" title="{_esc(text)}">{_esc(text)}</td>')
-            elif numeric[c] and text:
-                cells.append(f'<td class="num" data-v="{_esc(text)}" title="{_esc(text)}">'
-                             f"{_esc(format_value(_csv_value(text)))}</td>")
             else:
-                cells.append(f"<td>{_esc(text)}</td>")
+                cells.append(_csv_cell(text, numeric[c]))
         body.append("<tr>" + "".join(cells) + "</tr>")
-    # The filter box and the hint on sorting need the script: it shows them.
-    return ('<p class="filter" hidden><label>Filter the runs: <input type="search" '
-            'data-filter="runs" placeholder="e.g. ASG aborted"></label> <output></output>'
-            "<br>Click a column's header to sort the runs by it (again: the other way).</p>"
-            '<div class="table-box"><table id="runs" class="runs sortable-table">'
-            f"<thead>{head}</thead><tbody>{''.join(body)}</tbody></table></div>")
+    return _filtered_table("runs", "ASG aborted", head, body)
 
 
 def _status_counts(rows: List[Dict[str, str]]) -> str:
@@ -829,18 +841,10 @@ def _trials_table(folder: Path, columns: List[str], rows: List[Dict[str, str]]) 
             elif c == "state":
                 status = {"COMPLETE": "completed", "FAIL": "failed"}.get(text, text.lower())
                 cells.append(f'<td class="{_status_class(status)}">{_esc(text)}</td>')
-            elif numeric[c] and text:
-                cells.append(f'<td class="num" data-v="{_esc(text)}" title="{_esc(text)}">'
-                             f"{_esc(format_value(_csv_value(text)))}</td>")
             else:
-                cells.append(f"<td>{_esc(text)}</td>")
+                cells.append(_csv_cell(text, numeric[c]))
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return ('<p class="filter" hidden><label>Filter the trials: <input type="search" '
-            'data-filter="runs" data-noun="trials" placeholder="e.g. COMPLETE"></label> '
-            '<output></output>'
-            "<br>Click a column's header to sort the trials by it (again: the other way).</p>"
-            '<div class="table-box"><table id="runs" class="runs sortable-table">'
-            f"<thead>{head}</thead><tbody>{''.join(body)}</tbody></table></div>")
+    return _filtered_table("trials", "COMPLETE", head, body)
 
 
 def study_page_html(folder: Path) -> str:
