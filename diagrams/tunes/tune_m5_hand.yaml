@@ -1,14 +1,14 @@
 # Gains against the design rule: the adaptive law M5 (relaxed, on each weight) tuned over
 # the drifting-hand map: hand_held's corner held up with a drift of 10, 20 and 30 mm, two
 # seeds each; the worst force RMS error while held, with the command's smoothness bounded
-# (a_z RMS at most 0.03 m/s², FSG's is 0.056). The shipped M5 (mu = 0.02, mu_up = mu, two
-# samples, W_z from 0.01) is the baseline; docs/tuning.md reports the tuned law on the map
+# (a_z RMS at most 0.3 m/s²: the constraint says why). The shipped M5 (mu = 0.02,
+# mu_up = mu, two samples, W_z from 0.01) is the baseline; docs/tuning.md reports the tuned law on the map
 # and on cases not used here (other seeds, dynamic, reorientation).
 kind: tune
 name: tune_m5_hand
 description: >-
   M5's rates, relaxation and starting weight tuned for the worst force error under a
-  drifting hand (10-30 mm, two seeds), a_z RMS at most 0.03 m/s².
+  drifting hand (10-30 mm, two seeds), a_z RMS at most 0.3 m/s².
 base: ../hand_held.yaml
 overrides: {duration: 40}
 cases:
@@ -22,7 +22,10 @@ parameters:
 objectives:
   - {metric: phase.held.force_rms_error_N, direction: minimize, combine: max}
 constraints:
-  - {metric: accel_z_rms, max: 0.03, combine: mean}
+  # At most 0.3 m/s², M5 fast up's under this hand (0.16-0.30): no rougher than the
+  # robustness map's best variant. The first bound, 0.03, was below every law that holds
+  # the force here (FSG 0.05-0.06, M5 0.03-0.07): 16 trials of M5, none feasible.
+  - {metric: accel_z_rms, max: 0.3, combine: mean}
 sampler: tpe
 trials: 40
 seed: 0
