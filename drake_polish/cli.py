@@ -204,7 +204,8 @@ def cmd_tune(args) -> int:
                                              force=args.force))
     best = summary["best"]
     where = (f"{out}/best.yaml (trial {best})" if isinstance(best, int) else
-             f"{out}/pareto/ ({len(best)} trials)" if best else "no complete trial")
+             f"{out}/pareto/ ({len(best)} trials)" if best else
+             "no feasible trial (every case completed within the constraints), no best.yaml")
     print(f"{tune.name}: {summary['trials']} trials ({summary['ran']} run now) in "
           f"{summary['wall_s']:.1f} s -> {out}/trials.csv, {out}/summary.md; best: {where}")
     return 0
