@@ -406,6 +406,11 @@ def best_scenario_data(tune: Tune, params: dict) -> dict:
         data = set_parameter(data, parameter.path,
                              parameter.scenario_value(params[parameter.name]))
     data["name"] = f"{tune.name}_trial_{params.get('_number', 'best')}"
+    # The base's description would describe the base's gains, not these.
+    values = ", ".join(f"{p.name} = {params[p.name]:.4g}" if isinstance(params[p.name], float)
+                       else f"{p.name} = {params[p.name]}" for p in tune.parameters)
+    data["description"] = (f"{tune.name}'s trial {params.get('_number', '(best)')} on "
+                           f"{Path(tune.base).stem}: {values}.")
     # best.yaml lives in the study's folder, not beside the tune file: its files absolute.
     return resolve_relative_files(data, Path(tune.source).parent)
 
