@@ -1,6 +1,6 @@
 # Study 1's check (docs/tuning.md): the tuned laws against the design rule's and the
 # robustness map's best variant (M5 fast up) on cases the studies did not run. M5 tuned is
-# tune_m5_hand's best trial (8), PI tuned tune_pi_hand's (?), their values to four
+# tune_m5_hand's best trial (8), PI tuned tune_pi_hand's (6), their values to four
 # figures; M5 and PI are the design rule's (hand_held's M5; the PI's gains as tune_pi_hand
 # writes them).
 kind: sweep
@@ -15,3 +15,4 @@ axes:
     M5 fast up: {controller: {force_law: sliding_mode, switching_gain: {law: M5, adapt: weights, mu: 0.02, mu_up: 0.2, relax_samples: 2, weights: [0.01, 1.0, 1.0]}}}
     M5 tuned: {controller: {force_law: sliding_mode, switching_gain: {law: M5, adapt: weights, mu: 0.01634, mu_up: 0.1015, relax_samples: 1, weights: [0.0146, 1.0, 1.0]}}}
     PI: {controller: {force_law: pi, pi: {kp: [0.002963, 1.932, 1.932], ki: [0.009877, 6.441, 6.441]}}}
+    PI tuned: {controller: {force_law: pi, pi: {kp: [0.004104, 1.932, 1.932], ki: [0.1963, 6.441, 6.441]}}}
