@@ -278,3 +278,18 @@ def test_the_wide_studys_pid_gains_start_from_the_design_rule():
     pi = tune.overrides["controller"]["pi"]
     np.testing.assert_allclose(pi["kp"], kp, rtol=2e-3)
     np.testing.assert_allclose(pi["ki"], ki, rtol=2e-3)
+
+
+def test_a_study_is_the_same_wherever_its_shipped_base_is_installed():
+    """--resume compares what a study asks, not where its files lie: the same tune with its
+    base in another install is the same study; another base, or another bound, is not."""
+    from drake_polish.experiments.tune import _same_study
+    tune = load_tune(Path(__file__).resolve().parents[1] / "diagrams" / "tunes"
+                     / "tune_m5_hand.yaml")
+    resolved = tune.resolved()
+    elsewhere = dict(resolved, base="/site-packages/drake_polish/diagrams/hand_held.yaml",
+                     source="/home/user/tune_m5_hand.yaml")
+    assert _same_study(elsewhere, resolved)
+    assert not _same_study(dict(resolved, base="/x/comparison_asg.yaml"), resolved)
+    tighter = dict(resolved, constraints=[dict(c, max=0.03) for c in resolved["constraints"]])
+    assert not _same_study(tighter, resolved)

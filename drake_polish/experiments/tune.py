@@ -393,8 +393,11 @@ def _same_study(stored, resolved: dict) -> bool:
     left out: a shipped base resolves into wherever the package is installed, and a study
     moved with its tune file is the same study."""
     def asked(spec):
-        return {k: v for k, v in spec.items() if k not in ("source", "base")} \
-            if isinstance(spec, dict) else spec
+        if not isinstance(spec, dict):
+            return spec
+        # The base by its file's name: another base is another study.
+        return dict({k: v for k, v in spec.items() if k not in ("source", "base")},
+                    base=Path(str(spec.get("base", ""))).name)
     return asked(stored) == asked(resolved)
 
 
