@@ -27,5 +27,5 @@ constraints:
   # the force here (FSG 0.05-0.06, M5 0.03-0.07): 16 trials of M5, none feasible.
   - {metric: accel_z_rms, max: 0.3, combine: mean}
 sampler: tpe
-trials: 30
+trials: 8   # what docs/tuning.md ran (18 min on two workers beside other work)
 seed: 0
