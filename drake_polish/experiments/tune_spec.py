@@ -326,21 +326,39 @@ def check_metric(name, key, fail, phases):
                     f"phase.<phase>.<metric>)")
 
 
+def _check_entry(spec, key: str, known, shape: str, fail):
+    """An objective or a constraint: a mapping of known keys."""
+    if not isinstance(spec, dict):
+        fail(key, spec, f"should be a mapping ({shape})")
+    unknown = set(spec) - set(known)
+    if unknown:
+        fail(f"{key}.{sorted(unknown)[0]}", None,
+             f"unknown key (known here: {', '.join(known)})")
+
+
+def _combine(spec: dict, key: str, default: str, fail) -> str:
+    combine = spec.get("combine", default)
+    if combine not in COMBINES:
+        fail(f"{key}.combine", combine, f"should be one of {', '.join(COMBINES)}")
+    return combine
+
+
+def _case(spec: dict, key: str, labels, fail):
+    case = spec.get("case")
+    if case is not None and case not in labels:
+        fail(f"{key}.case", case, f"is no case's label ({', '.join(sorted(labels))})")
+    return case
+
+
 def _objectives(data, fail, phases, labels) -> List[Objective]:
     if not isinstance(data, list) or not data:
         fail("objectives", data, "should be a list of at least one objective")
     objectives = []
     for i, spec in enumerate(data):
         key = f"objectives[{i}]"
-        if not isinstance(spec, dict):
-            fail(key, spec, "should be a mapping (metric, direction, combine)")
-        unknown = set(spec) - {"metric", "direction", "combine", "match", "case"}
-        if unknown:
-            fail(f"{key}.{sorted(unknown)[0]}", None, "unknown key (known here: metric, "
-                                                      "direction, combine, match, case)")
-        case = spec.get("case")
-        if case is not None and case not in labels:
-            fail(f"{key}.case", case, f"is no case's label ({', '.join(sorted(labels))})")
+        _check_entry(spec, key, ("metric", "direction", "combine", "match", "case"),
+                     "metric, direction, combine", fail)
+        case = _case(spec, key, labels, fail)
         if "match" in spec:
             match = spec["match"]
             if not isinstance(match, dict) or not match:
@@ -352,9 +370,7 @@ def _objectives(data, fail, phases, labels) -> List[Objective]:
             if spec.get("direction", "minimize") != "minimize":
                 fail(f"{key}.direction", spec["direction"], "a match objective is minimised "
                                                             "(its distance to the record)")
-            combine = spec.get("combine", "max")
-            if combine not in COMBINES:
-                fail(f"{key}.combine", combine, f"should be one of {', '.join(COMBINES)}")
+            combine = _combine(spec, key, "max", fail)
             objectives.append(Objective(None, "minimize", combine,
                                         {k: float(v) for k, v in match.items()}, case))
             continue
@@ -362,9 +378,7 @@ def _objectives(data, fail, phases, labels) -> List[Objective]:
         direction = spec.get("direction", "minimize")
         if direction not in ("minimize", "maximize"):
             fail(f"{key}.direction", direction, "should be minimize or maximize")
-        combine = spec.get("combine", "mean")
-        if combine not in COMBINES:
-            fail(f"{key}.combine", combine, f"should be one of {', '.join(COMBINES)}")
+        combine = _combine(spec, key, "mean", fail)
         objectives.append(Objective(spec["metric"], direction, combine, None, case))
     return objectives
 
@@ -375,12 +389,8 @@ def _constraints(data, fail, phases, labels) -> List[Constraint]:
     constraints = []
     for i, spec in enumerate(data):
         key = f"constraints[{i}]"
-        if not isinstance(spec, dict):
-            fail(key, spec, "should be a mapping (metric, max and/or min, combine)")
-        unknown = set(spec) - {"metric", "max", "min", "combine", "case"}
-        if unknown:
-            fail(f"{key}.{sorted(unknown)[0]}", None,
-                 "unknown key (known here: metric, max, min, combine, case)")
+        _check_entry(spec, key, ("metric", "max", "min", "combine", "case"),
+                     "metric, max and/or min, combine", fail)
         check_metric(spec.get("metric"), f"{key}.metric", fail, phases)
         if spec.get("max") is None and spec.get("min") is None:
             fail(key, spec, "needs max or min")
@@ -389,12 +399,8 @@ def _constraints(data, fail, phases, labels) -> List[Constraint]:
             if value is not None and (not isinstance(value, (int, float)) or
                                       not math.isfinite(value)):
                 fail(f"{key}.{bound}", value, "should be a finite number")
-        combine = spec.get("combine", "max")
-        if combine not in COMBINES:
-            fail(f"{key}.combine", combine, f"should be one of {', '.join(COMBINES)}")
-        case = spec.get("case")
-        if case is not None and case not in labels:
-            fail(f"{key}.case", case, f"is no case's label ({', '.join(sorted(labels))})")
+        combine = _combine(spec, key, "max", fail)
+        case = _case(spec, key, labels, fail)
         constraints.append(Constraint(spec["metric"], spec.get("max"), spec.get("min"),
                                       combine, case))
     return constraints
