@@ -228,9 +228,10 @@ def cmd_bench(args) -> int:
     if not (args.window > 0 and math.isfinite(args.window)):
         raise UsageError(f"{args.window} must be a finite number > 0 s", key="--window",
                          value=args.window)
+    from drake_polish.experiments.bench import split_removal_suffix
     names = args.scenarios or ["comparison_asg"]
     for name in names:
-        resolve_scenario(name)
+        resolve_scenario(split_removal_suffix(name)[0])
     if args.json:
         from drake_polish.experiments.bench import is_bench_json
         from drake_polish.experiments.output import check_file_target
@@ -400,9 +401,11 @@ def make_parser() -> argparse.ArgumentParser:
         "bench", help="speed and accuracy of the defaults beside a 1 ms reference",
         epilog=_examples("drake-polish bench                       # comparison_asg",
                          "drake-polish bench comparison_fsg comparison_asg --duration 30",
-                         "drake-polish bench raster_flat --removal --duration 60"))
+                         "drake-polish bench raster_flat --removal --duration 60",
+                         "drake-polish bench comparison_asg curved_cylinder raster_flat+removal"))
     bench.add_argument("scenarios", nargs="*", metavar="SCENARIO",
-                       help="scenario files or shipped names (default: comparison_asg)")
+                       help="scenario files or shipped names (default: comparison_asg); "
+                            "NAME+removal: that one with and without its removal map")
     bench.add_argument("--duration", type=float, metavar="S",
                        help="simulated seconds (default: the scenario's)")
     bench.add_argument("--window", type=float, default=10.0, metavar="S",

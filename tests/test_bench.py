@@ -104,3 +104,31 @@ def test_bench_bad_input_is_one_line_and_status_2(argv, expected, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expected in err[0]
+
+
+def _run(label, rtf, wall, plant, removal=None, pace=None):
+    return {"label": label, "real_time_factor": rtf, "wall_per_step_us": wall,
+            "split_us": {"plant": plant}, "removal": removal, "pace": pace or []}
+
+
+def test_targets_report_compares_each_run_with_the_flat_plate_and_its_own_plant():
+    """The targets table: a part's pace over the flat plate's (0.7), wall over plant per
+    step (1.2×), a removal run's real-time factor (3) and its quarters' pace (10 %)."""
+    from drake_polish.experiments.bench import split_removal_suffix, targets_report
+    pace = [[t, 0.3 * t] for t in range(0, 100, 10)]  # even: 0.3 s per s throughout
+    data = {"comparison_asg": [_run("defaults", 3.0, 830, 700), _run("reference", 1.3, 0, 0)],
+            "curved_cylinder": [_run("defaults", 2.4, 1000, 800), _run("reference", 1, 0, 0)],
+            "curved_saddle": [_run("defaults", 1.8, 1300, 1000), _run("reference", 1, 0, 0)],
+            "raster_flat+removal": [_run("removal on", 2.2, 1100, 800, True, pace),
+                                    _run("removal off", 3.0, 800, 700, False)]}
+    table = targets_report(data).splitlines()
+    row = {line.split(" | ")[0].lstrip("| "): line for line in table if line.startswith("| ")}
+    assert "1 (the reference)" in row["comparison_asg"]
+    assert "0.80: met" in row["curved_cylinder"] and "1.25×: **not met**" in row["curved_cylinder"]
+    assert "0.60: **not met**" in row["curved_saddle"]
+    assert "1.19×: met" in row["comparison_asg"]
+    assert "2.20: **not met** (≥ 3)" in row["raster_flat"]
+    assert "(+0%): met" in row["raster_flat"]
+    assert split_removal_suffix("raster_flat+removal") == ("raster_flat", True)
+    assert split_removal_suffix("raster_flat") == ("raster_flat", False)
+    assert targets_report({"curved_cylinder": data["curved_cylinder"]}) == ""

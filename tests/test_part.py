@@ -101,6 +101,8 @@ def test_a_mesh_surface_interpolates_the_height_and_the_normal():
     (dict(shape="sphere", radius=0.3), "too small"),
     (dict(shape="cylinder", axis="z"), "axis: 'z' must be x or y"),
     (dict(shape="cylinder", resolution=0.08), "resolution"),
+    (dict(shape="cylinder", axial_resolution=0.0), "axial_resolution"),
+    (dict(shape="cylinder", axial_resolution=0.5), "axial_resolution"),
     (dict(shape="mesh"), "file: shape mesh needs a file"),
     (dict(shape="mesh", file="part.step"), "must be a .vtk, .obj, .stl or .ply"),
     (dict(shape="mesh", file="/nonexistent/part.obj"), "no such file"),
@@ -224,6 +226,24 @@ def test_the_default_grid_keeps_facets_within_radius_over_25():
         pytest.approx(0.016)
     assert PartConfig(shape="sphere", radius=5.0).grid_resolution() == 0.024  # the cap
     assert PartConfig(shape="sphere", radius=5.0, resolution=0.01).grid_resolution() == 0.01
+
+
+def test_a_cylinders_grid_is_coarse_only_along_its_straight_axis():
+    """Across the curvature the R/25 rule; along the axis AXIAL_RESOLUTION (never finer
+    than across); the other shapes square."""
+    from drake_polish.part.config import AXIAL_RESOLUTION
+    assert PartConfig(shape="cylinder", radius=0.5).grid_spacing() == \
+        pytest.approx((AXIAL_RESOLUTION, 0.020))
+    assert PartConfig(shape="cylinder", radius=0.5, axis="y").grid_spacing() == \
+        pytest.approx((0.020, AXIAL_RESOLUTION))
+    assert PartConfig(shape="cylinder", radius=0.5, axial_resolution=0.01).grid_spacing() == \
+        pytest.approx((0.020, 0.020))
+    assert PartConfig(shape="saddle", radius=0.6).grid_spacing() == pytest.approx((0.024, 0.024))
+    surface = part_surface(PartConfig(shape="cylinder", radius=0.5), HALF)
+    vertices, _ = grid_surface(surface, PartConfig(shape="cylinder", radius=0.5).grid_spacing())
+    assert len(np.unique(vertices[:, 0])) == 5 and len(np.unique(vertices[:, 1])) == 21
+    # Along the axis the grid is exact: every vertex on the cylinder.
+    assert np.allclose(vertices[:, 2], [surface.height(x, y) for x, y, _ in vertices])
 
 
 def test_a_grid_coarser_than_the_study_supports_is_warned_about():

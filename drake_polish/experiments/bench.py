@@ -21,7 +21,14 @@ With `removal=True` (`drake-polish bench --removal`) the two configurations are 
 scenario with its removal map (its `process:`, or the defaults of ProcessConfig) and
 without it, both at the default step: what the map costs, its own time per step, and the
 pace (wall seconds per simulated second) over the first and the last quarter of each run,
-so that a cost that grows with the run's length shows.
+so that a cost that grows with the run's length shows. A scenario named `NAME+removal` is
+benched that way whatever the flag.
+
+With more than one scenario the report ends with the performance targets (targets_report):
+each part's pace against the flat plate's `comparison_asg` in the same bench (at least
+0.7), each scenario's wall time per plant step against its plant's own (at most 1.2×), and
+a removal run's real-time factor (at least 3) and its pace over the first and last quarter
+(within 10 %).
 """
 
 import collections
@@ -365,6 +372,70 @@ def report(name: str, runs: List[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+REMOVAL_SUFFIX = "+removal"
+FLAT_REFERENCE = "comparison_asg"
+TARGETS = {"pace_ratio": 0.7, "overhead": 1.2, "removal_rtf": 3.0, "pace_flatness": 0.10}
+
+
+def split_removal_suffix(name: str):
+    """(scenario, removal?) of a bench argument: NAME+removal benches removal on and off."""
+    if name.endswith(REMOVAL_SUFFIX):
+        return name[:-len(REMOVAL_SUFFIX)], True
+    return name, False
+
+
+def overhead_ratio(run: dict) -> Optional[float]:
+    """The whole diagram's wall time per plant step over the plant's own (its split)."""
+    plant = run["split_us"].get("plant")
+    return run["wall_per_step_us"] / plant if plant else None
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "**not met**"
+
+
+def targets_report(data: Dict[str, List[dict]]) -> str:
+    """The performance targets (TARGETS) over one bench's runs, each beside its reference:
+    pace against the flat plate (FLAT_REFERENCE's defaults), overhead per scenario, and
+    each removal run's pace and flatness; "" when there is nothing to compare."""
+    flat = next((runs[0] for name, runs in data.items()
+                 if split_removal_suffix(name)[0] == FLAT_REFERENCE
+                 and runs[0].get("removal") is not True), None)
+    rows = ["| scenario | run | real-time factor | against the flat plate (≥ "
+            f"{TARGETS['pace_ratio']:g}) | wall / plant per step (≤ {TARGETS['overhead']:g}×) "
+            f"| first / last quarter (within {TARGETS['pace_flatness']:.0%}) |",
+            "|---|---|---|---|---|---|"]
+    for name, runs in data.items():
+        run = runs[0]
+        removal = run.get("removal") is True
+        ratio_cell = ""
+        if not removal and flat is not None and run is not flat:
+            ratio = run["real_time_factor"] / flat["real_time_factor"]
+            ratio_cell = f"{ratio:.2f}: {_verdict(ratio >= TARGETS['pace_ratio'])}"
+        elif run is flat:
+            ratio_cell = "1 (the reference)"
+        rtf = f"{run['real_time_factor']:.2f}"
+        flat_cell = ""
+        if removal:
+            rtf += f": {_verdict(run['real_time_factor'] >= TARGETS['removal_rtf'])} (≥ " \
+                   f"{TARGETS['removal_rtf']:g})"
+            first, last = pace_quarters(run)
+            if first is not None:
+                change = last / first - 1
+                flat_cell = f"{first:.3f} / {last:.3f} s per s ({change:+.0%}): " \
+                            f"{_verdict(abs(change) <= TARGETS['pace_flatness'])}"
+        overhead = overhead_ratio(run)
+        overhead_cell = "" if overhead is None else \
+            f"{run['wall_per_step_us']:.0f} / {run['split_us']['plant']:.0f} µs = " \
+            f"{overhead:.2f}×: {_verdict(overhead <= TARGETS['overhead'])}"
+        rows.append(f"| {split_removal_suffix(name)[0]} | {run['label']} | {rtf} | "
+                    f"{ratio_cell} | {overhead_cell} | {flat_cell} |")
+    if len(rows) == 2 or (flat is None and len(data) < 2):
+        return ""
+    return "**Performance targets** (this bench's runs, side by side as above)\n\n" + \
+        "\n".join(rows) + "\n"
+
+
 README_BEGIN = "<!-- drake-polish bench: begin -->"
 README_END = "<!-- drake-polish bench: end -->"
 
@@ -399,10 +470,14 @@ def main_bench(scenarios: List[str], duration: Optional[float], profile_window: 
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""
     parts, data = [], {}
     for name in scenarios:
-        runs = bench(name, duration, profile_window, parallel=parallel, removal=removal)
+        scenario, suffixed = split_removal_suffix(name)
+        runs = bench(scenario, duration, profile_window, parallel=parallel,
+                     removal=removal or suffixed)
         data[name] = runs
-        parts.append(report(name, runs))
-    text = "\n".join(parts)
+        parts.append(report(scenario, runs))
+    if len(scenarios) > 1:
+        parts.append(targets_report(data))
+    text = "\n".join(part for part in parts if part)
     if json_path:
         Path(json_path).write_text(json.dumps(data, indent=2) + "\n")
     if readme:

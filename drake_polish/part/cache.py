@@ -46,7 +46,7 @@ def _generate(config: PartConfig, half_size: float, folder: Path):
         vertices, triangles = surface.vertices, surface.triangles
         normals = surface.vertex_normals
     else:
-        vertices, triangles = grid_surface(surface, config.grid_resolution(),
+        vertices, triangles = grid_surface(surface, config.grid_spacing(),
                                            edge_band=0.5 * config.depth)
         normals = np.array([surface.normal(x, y) for x, y, _ in vertices])
     if config.shape == "mesh" and Path(config.file).suffix.lower() == ".vtk":

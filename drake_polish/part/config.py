@@ -12,6 +12,9 @@ PART_SHAPES = ("flat", "cylinder", "sphere", "saddle", "mesh")
 # range the part_resolution sweep checked.
 FACETS_PER_RADIUS = 25.0
 MIN_RESOLUTION, MAX_RESOLUTION = 0.004, 0.024
+# A cylinder is straight along its axis: there the grid's spacing bounds no facet angle, and
+# fewer cells under the tool make fewer contact polygons (docs/performance.md measured it).
+AXIAL_RESOLUTION = 0.1
 
 
 @dataclasses.dataclass
@@ -57,6 +60,8 @@ class PartConfig:
             by at most 2.3° (the part_resolution sweep: on R 0.3 m, 12 mm = R/25 matched
             a 4 mm reference within the seeds' spread and 16 mm doubled the worst force
             error; on R 0.5 m, 8-24 mm all matched). README, Curved parts.
+        axial_resolution: a cylinder's grid spacing along its (straight) axis (m); None =
+            AXIAL_RESOLUTION (100 mm), at most the footprint's side. Elsewhere unused.
     The footprint is the plate support's: a square of side 2·station.plate_support.half_size.
     """
     shape: str = "flat"
@@ -69,6 +74,7 @@ class PartConfig:
     pose: PartPoseConfig = dataclasses.field(default_factory=PartPoseConfig)
     depth: float = 0.02
     resolution: Optional[float] = None
+    axial_resolution: Optional[float] = None
 
     def smallest_radius(self) -> float:
         """The smallest principal radius of curvature of an analytic shape (m)."""
@@ -81,6 +87,16 @@ class PartConfig:
         if self.resolution is not None:
             return self.resolution
         return min(MAX_RESOLUTION, max(MIN_RESOLUTION, self.smallest_radius() / FACETS_PER_RADIUS))
+
+    def grid_spacing(self):
+        """(along x, along y) of the generated grid (m): grid_resolution across the
+        curvature; a cylinder's axial_resolution along its axis."""
+        across = self.grid_resolution()
+        if self.shape != "cylinder":
+            return across, across
+        along = AXIAL_RESOLUTION if self.axial_resolution is None else self.axial_resolution
+        along = max(along, across)
+        return (along, across) if self.axis == "x" else (across, along)
 
     @property
     def curved(self) -> bool:
@@ -96,6 +112,10 @@ class PartConfig:
         if self.resolution is not None:
             require(0 < self.resolution <= half_size / 4, "resolution", self.resolution,
                     f"must lie in (0, {half_size / 4:g}] m (a quarter of the half size)")
+        if self.axial_resolution is not None:
+            require(0 < self.axial_resolution <= 2 * half_size, "axial_resolution",
+                    self.axial_resolution,
+                    f"must lie in (0, {2 * half_size:g}] m (the footprint's side)")
         if self.shape == "mesh":
             if not self.file:
                 raise ConfigError("shape mesh needs a file (.vtk, .obj, .stl or .ply)",

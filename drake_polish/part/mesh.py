@@ -35,10 +35,11 @@ def vertex_normals(vertices, triangles) -> np.ndarray:
     return normals
 
 
-def grid_surface(surface, resolution: float, edge_band: float = 0.0):
+def grid_surface(surface, resolution, edge_band: float = 0.0):
     """(vertices, triangles) of a structured grid over the surface's footprint, with
     counter-clockwise triangles seen from +z; with an edge_band, one more line of vertices
-    that far inside each edge (where the grid's own line is farther in).
+    that far inside each edge (where the grid's own line is farther in). resolution: the
+    spacing (m), one value or (along x, along y).
 
     Why the band: Drake's pressure at a shell vertex is E·d/d_max, d its distance to the
     mesh's boundary, so the pressure falls to 0 at the part's side walls across the last
@@ -46,8 +47,9 @@ def grid_surface(surface, resolution: float, edge_band: float = 0.0):
     depth/2 from the edge gives a generated shell the same band, not a whole (coarse) cell:
     with 24 mm cells a tool 8.5 mm from a saddle's edge tilted 15° off the surface."""
     x0, x1, y0, y1 = surface.bounds
-    nx = max(2, int(math.ceil((x1 - x0) / resolution))) + 1
-    ny = max(2, int(math.ceil((y1 - y0) / resolution))) + 1
+    rx, ry = (resolution, resolution) if np.isscalar(resolution) else resolution
+    nx = max(2, int(math.ceil((x1 - x0) / rx))) + 1
+    ny = max(2, int(math.ceil((y1 - y0) / ry))) + 1
     xs = _with_band(np.linspace(x0, x1, nx), edge_band)
     ys = _with_band(np.linspace(y0, y1, ny), edge_band)
     nx, ny = len(xs), len(ys)

@@ -169,7 +169,8 @@ def surface_key(config: PartConfig, half_size: float) -> str:
     """What identifies a part's surface and mesh: its parameters (a mesh file by its
     contents) and the footprint."""
     fields = dataclasses.asdict(config)
-    fields["resolution"] = config.grid_resolution() if config.shape != "mesh" else None
+    fields["resolution"] = list(config.grid_spacing()) if config.shape != "mesh" else None
+    fields["axial_resolution"] = None
     fields["file"] = None
     if config.shape == "mesh":
         fields["file_sha"] = hashlib.sha256(Path(config.file).read_bytes()).hexdigest()
