@@ -55,7 +55,8 @@ def face_lattice(side: float, spacing: float) -> FaceLattice:
     return FaceLattice(float(side), n + n % 2)
 
 
-def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLattice):
+def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLattice,
+                  area: np.ndarray = None):
     """Where a patch is sampled: (triangle of each sample [m], barycentric weights [m, 3],
     area share [m]).
 
@@ -65,12 +66,14 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     share goes to one of them); the sampled triangles' area is shared equally by their
     points (a symmetric patch deposits symmetrically), and a triangle that holds none (a
     sliver, or a strip of the face's side seen edge on) is sampled at its centroid with all
-    of its area: the shares sum to the patch's area exactly."""
+    of its area: the shares sum to the patch's area exactly. area: the triangles' areas
+    [t] if the caller has them (m²)."""
     count = len(triangles)
     if count == 0:
         return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
-    area = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
-                                         triangles[:, 2] - triangles[:, 0]), axis=1)
+    if area is None:
+        area = 0.5 * np.linalg.norm(np.cross(triangles[:, 1] - triangles[:, 0],
+                                             triangles[:, 2] - triangles[:, 0]), axis=1)
     h, n = lattice.pitch, lattice.n
     U = (plane_xy - lattice.first) / h  # lattice units: the points at 0 .. n-1
     j0 = np.clip(np.ceil(U[..., 1].min(axis=1)), 0, n).astype(int)
@@ -84,7 +87,7 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     j = j0[tri] + np.arange(len(tri)) - np.repeat(np.cumsum(rows) - rows, rows)
     # Each row's span in x: where it crosses the triangle's edges (half open in y).
     P = U[tri]
-    Q = np.roll(P, -1, axis=1)
+    Q = P[:, (1, 2, 0)]  # each corner's next
     y = j[:, None].astype(float)
     crosses = ((P[..., 1] <= y) & (y < Q[..., 1])) | ((Q[..., 1] <= y) & (y < P[..., 1]))
     dy = np.where(crosses, Q[..., 1] - P[..., 1], 1.0)
@@ -132,9 +135,20 @@ def deposit(volume: np.ndarray, x0: float, y0: float, cell: float, xy: np.ndarra
     """Adds each amount to the cell of `volume` [ny, nx] its point (x, y) lies in (cells of
     side `cell` from the corner x0, y0; points past the edge land in the edge cells)."""
     ny, nx = volume.shape
-    i = np.clip(np.floor((xy[:, 0] - x0) / cell).astype(int), 0, nx - 1)
-    j = np.clip(np.floor((xy[:, 1] - y0) / cell).astype(int), 0, ny - 1)
-    np.add.at(volume, (j, i), amounts)
+    i = np.floor((xy[:, 0] - x0) / cell).astype(int)
+    np.clip(i, 0, nx - 1, out=i)
+    j = np.floor((xy[:, 1] - y0) / cell).astype(int)
+    np.clip(j, 0, ny - 1, out=j)
+    # Summed per cell over the span of cells the points cover (a patch covers a few hundred
+    # of the map's cells): np.add.at's element-wise adds cost twice as much.
+    index = j * nx + i
+    if not len(index):
+        return
+    if not volume.flags.c_contiguous:  # reshape would copy: add in place instead
+        np.add.at(volume, (j, i), amounts)
+        return
+    lo, hi = int(index.min()), int(index.max()) + 1
+    volume.reshape(-1)[lo:hi] += np.bincount(index - lo, amounts, minlength=hi - lo)
 
 
 def uniformity(depth: np.ndarray, region: np.ndarray) -> dict:

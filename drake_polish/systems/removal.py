@@ -1,7 +1,8 @@
 """RemovalAccumulator: material removal by Preston's law from Drake's contact pressure field.
 
 At every sample (ProcessConfig.sample_period), the hydroelastic contact surface between the
-tool's face and the part (SceneGraph's query, a geometry computation: no contact solve) gives
+tool's face and the part (the plant's contact results: the surface its step computed at
+this state, read from the plant's cache rather than queried again) gives
 per face its polygon, normal and pressure p (the elastic pressure field at the face's
 centroid). The sliding velocity at a point c of a face is the tool's velocity there against
 the part's (both bodies' spatial velocities), plus the pad's own kinematic motion (rotary or
@@ -10,7 +11,7 @@ its component along the face normal. Preston's law then removes k_p·p·|v_t| of
 second there; core.preston deposits it on the part's grid, over the cells each face
 covers. The patch found at a sample is carried over the sample period.
 
-Input ports: query_object (SceneGraph's), body_poses, body_spatial_velocities (the plant's).
+Input ports: contact_results, body_poses, body_spatial_velocities (the plant's).
 Output port: removal_rate (2: the volume removed per second, m³/s, and the pressure field's
 normal force, N) at the last sample.
 State: the volume removed per grid cell (m³, row-major [ny, nx]), then the totals: volume
@@ -24,9 +25,9 @@ from typing import Optional, Tuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import HydroelasticContactRepresentation, QueryObject
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_polish.cell import TOOL_FACE_SIDE
@@ -154,8 +155,8 @@ class RemovalAccumulator(LeafSystem):
         self._dt = float(sample_period)
         # The face's lattice (TCP frame x, y), half a cell apart: what the patch is sampled at.
         self._lattice = face_lattice(TOOL_FACE_SIDE, 0.5 * grid.cell)
-        self._query = self.DeclareAbstractInputPort("query_object",
-                                                    AbstractValue.Make(QueryObject()))
+        self._contact = self.DeclareAbstractInputPort("contact_results",
+                                                      AbstractValue.Make(ContactResults()))
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._velocities = self.DeclareAbstractInputPort(
@@ -185,10 +186,9 @@ class RemovalAccumulator(LeafSystem):
     def _patch(self, context) -> Optional[Tuple]:
         """(triangles [t, 3, 3] world, the pressure at their corners [t, 3]) of the
         tool-part contact surface, or None without contact."""
-        query = self._query.Eval(context)
-        surfaces, _ = query.ComputeContactSurfacesWithFallback(
-            HydroelasticContactRepresentation.kPolygon)
-        for surface in surfaces:
+        results = self._contact.Eval(context)
+        for i in range(results.num_hydroelastic_contacts()):
+            surface = results.hydroelastic_contact_info(i).contact_surface()
             ids = {surface.id_M(), surface.id_N()}
             if ids & self._tool_ids and ids & self._part_ids:
                 return _triangles(surface)
@@ -210,29 +210,36 @@ class RemovalAccumulator(LeafSystem):
         R_WT, p_WT = X_WT.rotation().matrix(), X_WT.translation()
         # Each triangle's normal (its sign does not matter: only the normal component of
         # the velocity is removed) and area.
-        cross = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
-        double_area = np.linalg.norm(cross, axis=1)
+        cross = _cross_rows(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+        double_area = _row_norms(cross)
         normals = cross / np.where(double_area > 0, double_area, 1.0)[:, None]
+        area = 0.5 * double_area
         plane_xy = ((triangles - p_WT) @ R_WT)[..., :2]
-        owner, weights, shares = patch_samples(triangles, plane_xy, self._lattice)
-        flat = np.einsum("mk,mkd->md", weights, triangles[owner])
-        pressure = np.einsum("mk,mk->m", weights, tri_pressure[owner])
-        t = context.get_time()
-        v_t = self._sliding(flat, normals[owner], poses, velocities, X_WT, t)
-        amounts = (self._k * self._dt) * pressure * np.linalg.norm(v_t, axis=1) * shares
+        owner, weights, shares = patch_samples(triangles, plane_xy, self._lattice, area)
+        # The samples' points and pressures, interpolated together (one gather).
+        corners = np.concatenate([triangles, tri_pressure[:, :, None]], axis=2)
+        sampled = np.einsum("mk,mkd->md", weights, corners[owner])
+        flat, pressure = sampled[:, :3], sampled[:, 3]
+        # The sliding speed at the samples and (below) at the triangles' centroids, in one
+        # evaluation.
+        m = len(owner)
+        speed = _row_norms(self._sliding(
+            np.concatenate([flat, triangles.mean(axis=1)]),
+            np.concatenate([normals[owner], normals]), poses, velocities, X_WT,
+            context.get_time()))
+        amounts = (self._k * self._dt) * pressure * speed[:m] * shares
         xy = X_WP.inverse().multiply(flat.T).T[:, :2]
         volume = x[:self._size].reshape(self._grid.ny, self._grid.nx)
         deposit(volume, self._grid.x0, self._grid.y0, self._grid.cell, xy, amounts)
         # The triangles' own sum, evaluated at their centroids (the pressure is linear over
         # each): what the deposit must conserve for a patch whose sliding speed is uniform.
-        area = 0.5 * double_area
         p_c = tri_pressure.mean(axis=1)
-        v_c = self._sliding(triangles.mean(axis=1), normals, poses, velocities, X_WT, t)
-        face_volume = self._k * float(np.sum(p_c * area * np.linalg.norm(v_c, axis=1)))
+        face_volume = self._k * float(np.sum(p_c * area * speed[m:]))
         force = float(np.sum(p_c * area))
         totals = x[self._size:self._size + len(TOTALS)]
-        totals += [amounts.sum(), face_volume * self._dt, force * self._dt, self._dt]
-        x[-2:] = [amounts.sum() / self._dt, force]
+        total = amounts.sum()
+        totals += [total, face_volume * self._dt, force * self._dt, self._dt]
+        x[-2:] = [total / self._dt, force]
         return EventStatus.Succeeded()
 
     def _sliding(self, points_W, normals_W, poses, velocities, X_WT, t):
@@ -251,6 +258,20 @@ class RemovalAccumulator(LeafSystem):
             v = v + pad_velocity(self._motion.kind, self._motion.rpm,
                                  self._motion.eccentricity, t, r_T) @ R_WT.T
         return v - np.sum(v * normals_W, axis=1, keepdims=True) * normals_W
+
+
+def _cross_rows(a, b) -> np.ndarray:
+    """Row-wise a x b of [n, 3] arrays (np.cross's generality costs more here)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _row_norms(a) -> np.ndarray:
+    """The rows' Euclidean norms (as np.linalg.norm(a, axis=1) computes them)."""
+    return np.sqrt((a * a).sum(axis=1))
 
 
 def _cross3(a, b) -> np.ndarray:
