@@ -3,7 +3,9 @@
 # reference), 8, 12, 16 and 24 mm, over three seeds of the sensor noise (the sliding mode
 # makes every run's details seed-dependent: a difference between grids means something only
 # beyond the seeds' spread). 20 s each. What it found is the default grid's rule
-# (drake_polish.part.PartConfig.grid_resolution: radius / 25, within 4-24 mm).
+# (drake_polish.part.PartConfig.grid_resolution: radius / 25, within 4-24 mm). The grids
+# are square, as when the study was run: axial_resolution 4 mm is never finer than the
+# grid across (PartConfig.grid_spacing), so along the axis the spacing is the same.
 kind: sweep
 name: part_resolution
 description: >-
@@ -13,6 +15,7 @@ base: curved_cylinder
 overrides:
   duration: 20
   phases: [{name: polishing, t0: 8.0, t1: 20.0}]
+  station: {part: {axial_resolution: 0.004}}
 axes:
   radius: {path: station.part.radius, values: [0.5, 0.3]}
   resolution: {path: station.part.resolution, values: [0.004, 0.008, 0.012, 0.016, 0.024]}
