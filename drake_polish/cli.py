@@ -236,8 +236,11 @@ def cmd_bench(args) -> int:
         from drake_polish.experiments.bench import is_bench_json
         from drake_polish.experiments.output import check_file_target
         check_file_target(Path(args.json), args.force, is_bench_json)
+    if args.repeat < 1:
+        raise UsageError(f"{args.repeat} must be a whole number >= 1", key="--repeat",
+                         value=args.repeat)
     print(main_bench(names, args.duration, args.window, args.json, args.readme,
-                     parallel=not args.serial, removal=args.removal))
+                     parallel=not args.serial, removal=args.removal, repeat=args.repeat))
     return 0
 
 
@@ -413,6 +416,8 @@ def make_parser() -> argparse.ArgumentParser:
     bench.add_argument("--removal", action="store_true",
                        help="the scenario with its removal map and without it (what the "
                             "map costs), instead of beside the 1 ms reference")
+    bench.add_argument("--repeat", type=int, default=1, metavar="N",
+                       help="run each pair N times and report the medians (default 1)")
     bench.add_argument("--json", metavar="FILE", help="also write the measurements to FILE")
     bench.add_argument("--force", action="store_true",
                        help="replace an earlier bench's --json file")

@@ -13,7 +13,8 @@ from drake_polish.experiments.bench import (README_BEGIN, README_END, TOLERANCES
 from drake_polish.cli import main
 
 FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
-          "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal"}
+          "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal",
+          "repeats"}
 SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
 
 
@@ -98,6 +99,7 @@ def test_bench_section_of_a_readme_is_replaced(tmp_path):
     (["bench", "--duration", "-1"], "--duration"),
     (["bench", "--window", "0"], "--window"),
     (["bench", "no_such_scenario"], "no such scenario file"),
+    (["bench", "--repeat", "0"], "--repeat"),
 ])
 def test_bench_bad_input_is_one_line_and_status_2(argv, expected, capsys):
     """Bad arguments to bench: one line naming the problem, exit 2."""
@@ -132,3 +134,24 @@ def test_targets_report_compares_each_run_with_the_flat_plate_and_its_own_plant(
     assert split_removal_suffix("raster_flat+removal") == ("raster_flat", True)
     assert split_removal_suffix("raster_flat") == ("raster_flat", False)
     assert targets_report({"curved_cylinder": data["curved_cylinder"]}) == ""
+
+
+def test_repeats_are_reported_by_their_medians():
+    """bench --repeat: each speed figure the median over the repeats, the metrics the first's,
+    every repeat's real-time factor kept and shown."""
+    from drake_polish.experiments.bench import median_of_repeats
+    runs = [{"label": "defaults", "real_time_factor": rtf, "controller_tick_us_median": tick,
+             "wall_per_step_us": wall, "split_us": {"plant": plant, "controller": 100.0},
+             "metrics": {"seed": k}, "pace": [[0, k]], "removal": None, "repeats": []}
+            for k, (rtf, tick, wall, plant) in enumerate(
+                [(3.0, 900, 800, 600), (2.0, 1000, 1200, 900), (3.2, 800, 780, 580)])]
+    merged = median_of_repeats(runs)
+    assert merged["real_time_factor"] == 3.0 and merged["wall_per_step_us"] == 800
+    assert merged["split_us"] == {"plant": 600, "controller": 100.0}
+    assert merged["metrics"] == {"seed": 0} and merged["pace"] == [[0, 0]]
+    assert merged["repeats"] == [3.0, 2.0, 3.2]
+    d, r = dict(merged), dict(merged)
+    r["label"], r["plant_step"], d["plant_step"], d["duration"] = "reference", 0.001, 0.0025, 10
+    d["profiled_window_s"] = 1.0
+    d["metrics"] = r["metrics"] = {}
+    assert "(median of 3; defaults: 3.00, 2.00, 3.20)" in report("x", [d, r])

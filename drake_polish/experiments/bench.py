@@ -82,6 +82,7 @@ class BenchRun:
     metrics: dict
     pace: List[List[float]] = dataclasses.field(default_factory=list)  # [t, wall] per chunk
     removal: Optional[bool] = None  # None: as the scenario has it
+    repeats: List[float] = dataclasses.field(default_factory=list)  # each repeat's RTF
 
 
 def _resolve(name: str) -> Path:
@@ -252,11 +253,33 @@ def _wrapper_overhead() -> Dict[str, float]:
     return {"whole": max(0.0, (wrapped - bare) / n), "inside": totals["x"] / n}
 
 
+def median_of_repeats(runs: List[dict]) -> dict:
+    """One configuration's repeats as one run: the median of each speed figure (real-time
+    factor, tick, wall and split per step), the pace of the repeat with the median real-time
+    factor, the metrics of the first (a run is deterministic: every repeat computes the
+    same), and every repeat's real-time factor in `repeats`."""
+    import statistics
+    ordered = sorted(runs, key=lambda run: run["real_time_factor"])
+    merged = dict(ordered[(len(ordered) - 1) // 2])
+    for key in ("real_time_factor", "controller_tick_us_median", "wall_per_step_us"):
+        merged[key] = statistics.median(run[key] for run in runs)
+    merged["split_us"] = {key: statistics.median(run["split_us"][key] for run in runs)
+                          for key in runs[0]["split_us"]}
+    merged["metrics"] = runs[0]["metrics"]
+    merged["repeats"] = [run["real_time_factor"] for run in runs]
+    return merged
+
+
 def bench(scenario: str = "comparison_asg", duration: Optional[float] = None,
           profile_window: float = 10.0, reference_step: float = REFERENCE_STEP,
-          parallel: bool = True, removal: bool = False) -> List[dict]:
+          parallel: bool = True, removal: bool = False, repeat: int = 1) -> List[dict]:
     """[defaults, reference] of one scenario (dicts of BenchRun fields); with removal,
-    [removal on, removal off]."""
+    [removal on, removal off]. repeat: each pair run that many times (side by side each
+    time), each configuration reported by its medians (median_of_repeats)."""
+    if repeat > 1:
+        rounds = [bench(scenario, duration, profile_window, reference_step, parallel, removal)
+                  for _ in range(repeat)]
+        return [median_of_repeats([runs[i] for runs in rounds]) for i in range(2)]
     path = str(_resolve(scenario))
     if removal:
         jobs = [(path, "removal on", None, duration, profile_window, True),
@@ -315,6 +338,15 @@ def pace_quarters(run: dict):
     return first, last
 
 
+def _repeats_note(run: dict) -> str:
+    """" (median of N; label: a, b, c)" after a figure measured more than once, else ""."""
+    repeats = run.get("repeats") or []
+    if len(repeats) < 2:
+        return ""
+    return f" (median of {len(repeats)}; {run['label']}: " + ", ".join(
+        f"{value:.2f}" for value in repeats) + ")"
+
+
 def removal_report(name: str, runs: List[dict]) -> str:
     """A Markdown report of one scenario's [removal on, removal off] runs."""
     on, off = runs
@@ -323,7 +355,7 @@ def removal_report(name: str, runs: List[dict]) -> str:
     lines = [f"**{name}**, removal on and off ({on['duration']:g} s, one process each, side "
              f"by side)", "",
              "| | removal on | removal off | on / off |", "|---|---|---|---|",
-             f"| real-time factor | {on['real_time_factor']:.2f} | "
+             f"| real-time factor{_repeats_note(on)} | {on['real_time_factor']:.2f} | "
              f"{off['real_time_factor']:.2f} | |",
              f"| wall time per plant step (µs) | {on['wall_per_step_us']:.0f} | "
              f"{off['wall_per_step_us']:.0f} | {format_cell(cost, '{:+.1%}')} |",
@@ -345,8 +377,8 @@ def report(name: str, runs: List[dict]) -> str:
     lines = [f"**{name}** ({d['duration']:g} s; plant step {d['plant_step'] * 1e3:g} ms "
              f"against {r['plant_step'] * 1e3:g} ms)", "",
              f"| | {d['label']} | {r['label']} | defaults − reference |", "|---|---|---|---|",
-             f"| real-time factor | {d['real_time_factor']:.2f} | {r['real_time_factor']:.2f} "
-             f"| × {format_cell(ratio, '{:.2f}')} |",
+             f"| real-time factor{_repeats_note(d)} | {d['real_time_factor']:.2f} | "
+             f"{r['real_time_factor']:.2f} | × {format_cell(ratio, '{:.2f}')} |",
              f"| controller tick median (µs) | {d['controller_tick_us_median']:.0f} | "
              f"{r['controller_tick_us_median']:.0f} | |",
              f"| wall time per plant step (µs; split in the proportions of a "
@@ -466,13 +498,13 @@ def is_bench_json(path: Path) -> bool:
 
 def main_bench(scenarios: List[str], duration: Optional[float], profile_window: float,
                json_path: Optional[str], readme: Optional[str], parallel: bool = True,
-               removal: bool = False) -> str:
+               removal: bool = False, repeat: int = 1) -> str:
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""
     parts, data = [], {}
     for name in scenarios:
         scenario, suffixed = split_removal_suffix(name)
         runs = bench(scenario, duration, profile_window, parallel=parallel,
-                     removal=removal or suffixed)
+                     removal=removal or suffixed, repeat=repeat)
         data[name] = runs
         parts.append(report(scenario, runs))
     if len(scenarios) > 1:
