@@ -155,3 +155,15 @@ def test_repeats_are_reported_by_their_medians():
     d["profiled_window_s"] = 1.0
     d["metrics"] = r["metrics"] = {}
     assert "(median of 3; defaults: 3.00, 2.00, 3.20)" in report("x", [d, r])
+
+
+def test_the_pace_ratio_of_repeats_is_the_median_of_each_rounds_own():
+    """With rounds, a part's ratio to the flat plate is taken within each round (the same
+    minutes of the machine), then the median: a slow round slows both and cancels."""
+    from drake_polish.experiments.bench import pace_ratio, targets_report
+    rounds = [{"comparison_asg": [_run("defaults", flat, 800, 600), _run("reference", 1, 0, 0)],
+               "curved_saddle": [_run("defaults", part, 900, 800), _run("reference", 1, 0, 0)]}
+              for flat, part in [(3.0, 2.4), (2.0, 1.6), (3.2, 2.0)]]
+    assert pace_ratio(rounds[0], "curved_saddle", rounds) == pytest.approx(0.8)
+    assert pace_ratio(rounds[2], "curved_saddle") == pytest.approx(0.625)
+    assert "0.80: met (median of 0.80, 0.80, 0.62)" in targets_report(rounds[0], rounds)

@@ -272,14 +272,9 @@ def median_of_repeats(runs: List[dict]) -> dict:
 
 def bench(scenario: str = "comparison_asg", duration: Optional[float] = None,
           profile_window: float = 10.0, reference_step: float = REFERENCE_STEP,
-          parallel: bool = True, removal: bool = False, repeat: int = 1) -> List[dict]:
+          parallel: bool = True, removal: bool = False) -> List[dict]:
     """[defaults, reference] of one scenario (dicts of BenchRun fields); with removal,
-    [removal on, removal off]. repeat: each pair run that many times (side by side each
-    time), each configuration reported by its medians (median_of_repeats)."""
-    if repeat > 1:
-        rounds = [bench(scenario, duration, profile_window, reference_step, parallel, removal)
-                  for _ in range(repeat)]
-        return [median_of_repeats([runs[i] for runs in rounds]) for i in range(2)]
+    [removal on, removal off]."""
     path = str(_resolve(scenario))
     if removal:
         jobs = [(path, "removal on", None, duration, profile_window, True),
@@ -426,13 +421,34 @@ def _verdict(ok: bool) -> str:
     return "met" if ok else "**not met**"
 
 
-def targets_report(data: Dict[str, List[dict]]) -> str:
-    """The performance targets (TARGETS) over one bench's runs, each beside its reference:
-    pace against the flat plate (FLAT_REFERENCE's defaults), overhead per scenario, and
-    each removal run's pace and flatness; "" when there is nothing to compare."""
-    flat = next((runs[0] for name, runs in data.items()
+def _flat_name(data: Dict[str, List[dict]]) -> Optional[str]:
+    return next((name for name, runs in data.items()
                  if split_removal_suffix(name)[0] == FLAT_REFERENCE
                  and runs[0].get("removal") is not True), None)
+
+
+def pace_ratio(data: Dict[str, List[dict]], name: str,
+               rounds: Optional[List[Dict[str, List[dict]]]] = None) -> Optional[float]:
+    """A scenario's real-time factor over the flat plate's (FLAT_REFERENCE's defaults): with
+    repeated rounds, the median of each round's ratio (both measured in the same round, so
+    that the machine's drift between rounds cancels)."""
+    import statistics
+    flat = _flat_name(data)
+    if flat is None:
+        return None
+    rounds = rounds or [data]
+    return statistics.median(round_[name][0]["real_time_factor"]
+                             / round_[flat][0]["real_time_factor"] for round_ in rounds)
+
+
+def targets_report(data: Dict[str, List[dict]],
+                   rounds: Optional[List[Dict[str, List[dict]]]] = None) -> str:
+    """The performance targets (TARGETS) over one bench's runs, each beside its reference:
+    pace against the flat plate (pace_ratio), overhead per scenario, and each removal run's
+    pace and flatness; "" when there is nothing to compare. rounds: the repeats' runs, by
+    round (bench --repeat), for the ratios."""
+    flat_name = _flat_name(data)
+    flat = data[flat_name][0] if flat_name else None
     rows = ["| scenario | run | real-time factor | against the flat plate (≥ "
             f"{TARGETS['pace_ratio']:g}) | wall / plant per step (≤ {TARGETS['overhead']:g}×) "
             f"| first / last quarter (within {TARGETS['pace_flatness']:.0%}) |",
@@ -442,8 +458,12 @@ def targets_report(data: Dict[str, List[dict]]) -> str:
         removal = run.get("removal") is True
         ratio_cell = ""
         if not removal and flat is not None and run is not flat:
-            ratio = run["real_time_factor"] / flat["real_time_factor"]
+            ratio = pace_ratio(data, name, rounds)
             ratio_cell = f"{ratio:.2f}: {_verdict(ratio >= TARGETS['pace_ratio'])}"
+            if rounds and len(rounds) > 1:
+                ratio_cell += " (median of " + ", ".join(
+                    f"{r[name][0]['real_time_factor'] / r[flat_name][0]['real_time_factor']:.2f}"
+                    for r in rounds) + ")"
         elif run is flat:
             ratio_cell = "1 (the reference)"
         rtf = f"{run['real_time_factor']:.2f}"
@@ -464,8 +484,10 @@ def targets_report(data: Dict[str, List[dict]]) -> str:
                     f"{ratio_cell} | {overhead_cell} | {flat_cell} |")
     if len(rows) == 2 or (flat is None and len(data) < 2):
         return ""
-    return "**Performance targets** (this bench's runs, side by side as above)\n\n" + \
-        "\n".join(rows) + "\n"
+    rounds_note = f", {len(rounds)} rounds, each ratio within its round" if rounds and \
+        len(rounds) > 1 else ""
+    return f"**Performance targets** (this bench's runs, side by side as above{rounds_note})" \
+        "\n\n" + "\n".join(rows) + "\n"
 
 
 README_BEGIN = "<!-- drake-polish bench: begin -->"
@@ -500,15 +522,21 @@ def main_bench(scenarios: List[str], duration: Optional[float], profile_window: 
                json_path: Optional[str], readme: Optional[str], parallel: bool = True,
                removal: bool = False, repeat: int = 1) -> str:
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""
-    parts, data = [], {}
-    for name in scenarios:
-        scenario, suffixed = split_removal_suffix(name)
-        runs = bench(scenario, duration, profile_window, parallel=parallel,
-                     removal=removal or suffixed, repeat=repeat)
-        data[name] = runs
-        parts.append(report(scenario, runs))
+    # Repeats in rounds (every scenario once per round), so that each round's ratios
+    # compare runs of the same minutes of a machine whose speed drifts.
+    rounds = []
+    for _ in range(repeat):
+        round_ = {}
+        for name in scenarios:
+            scenario, suffixed = split_removal_suffix(name)
+            round_[name] = bench(scenario, duration, profile_window, parallel=parallel,
+                                 removal=removal or suffixed)
+        rounds.append(round_)
+    data = {name: [median_of_repeats([r[name][i] for r in rounds]) for i in range(2)]
+            if repeat > 1 else rounds[0][name] for name in scenarios}
+    parts = [report(split_removal_suffix(name)[0], runs) for name, runs in data.items()]
     if len(scenarios) > 1:
-        parts.append(targets_report(data))
+        parts.append(targets_report(data, rounds))
     text = "\n".join(part for part in parts if part)
     if json_path:
         Path(json_path).write_text(json.dumps(data, indent=2) + "\n")
