@@ -9,6 +9,7 @@ import pytest
 
 from drake_polish.cli import make_parser
 from drake_polish.errors import UsageError
+from drake_polish.experiments.bench import split_removal_suffix
 from drake_polish.experiments.scenarios import resolve_scenario, resolve_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,6 +53,8 @@ def test_every_command_the_docs_show_parses_and_names_what_exists(page, number, 
     try:
         if args.command in ("run", "bench"):
             for name in args.scenarios:
+                if args.command == "bench":  # NAME+removal names NAME
+                    name = split_removal_suffix(name)[0]
                 if not name.startswith("results/"):  # else written by a command above it
                     resolve_scenario(name)
         elif args.command == "sweep":
