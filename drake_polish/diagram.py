@@ -139,7 +139,7 @@ def _AddRemoval(builder, scenario, prepared, station, plant):
     removal = builder.AddNamedSystem("removal", RemovalAccumulator(
         plant, tool, plant.GetBodyByName(PLATE_MODEL), plant.GetFrameByName(TCP_FRAME), grid,
         scenario.process, removal_sample_period(scenario)))
-    for name in ("contact_results", "body_poses", "body_spatial_velocities"):
+    for name in ("contact_results", "query_object", "body_poses", "body_spatial_velocities"):
         builder.Connect(station.GetOutputPort(name), removal.GetInputPort(name))
     return removal
 

@@ -228,3 +228,33 @@ def test_bad_process_input_gets_one_line_exit_2_and_nothing_written(case, tmp_pa
     assert status == 2 and len(err) == 1, err
     assert expected in err[0], err[0]
     assert list(tmp_path.iterdir()) == [path]
+
+
+def test_the_patch_from_the_plants_contact_results_is_the_querys():
+    """The accumulator reads the surface the plant's step computed; SceneGraph's query (what
+    it reads under point contact, where the plant computes none) gives the same patch."""
+    from pydrake.common import RandomGenerator
+    from pydrake.systems.analysis import Simulator
+    from drake_polish.diagram import MakePolishingDiagram
+    from drake_polish.experiments.scenarios import resolve_scenario
+    from drake_polish.scenario import load_polishing_scenario
+    from drake_polish.systems.removal import ProcessConfig
+    scenario = load_polishing_scenario(resolve_scenario("raster_flat"))
+    scenario.process = ProcessConfig()
+    built = MakePolishingDiagram(scenario)
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
+    simulator.AdvanceTo(5.0)  # pressed on the plate
+    removal = built.removal
+    sub = removal.GetMyContextFromRoot(context)
+    assert removal._from_plant
+    from_plant = removal._patch(sub)
+    removal._from_plant = False
+    try:
+        queried = removal._patch(sub)
+    finally:
+        removal._from_plant = True
+    assert from_plant is not None and len(from_plant[0]) > 4
+    np.testing.assert_allclose(from_plant[0], queried[0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(from_plant[1], queried[1], rtol=1e-12)

@@ -1,8 +1,9 @@
 """RemovalAccumulator: material removal by Preston's law from Drake's contact pressure field.
 
 At every sample (ProcessConfig.sample_period), the hydroelastic contact surface between the
-tool's face and the part (the plant's contact results: the surface its step computed at
-this state, read from the plant's cache rather than queried again) gives
+tool's face and the part (the plant's contact results, the surface its step computed, read
+from the plant's cache rather than queried again; with point contact, where the plant
+computes none, SceneGraph's query) gives
 per face its polygon, normal and pressure p (the elastic pressure field at the face's
 centroid). The sliding velocity at a point c of a face is the tool's velocity there against
 the part's (both bodies' spatial velocities), plus the pad's own kinematic motion (rotary or
@@ -11,7 +12,8 @@ its component along the face normal. Preston's law then removes k_p·p·|v_t| of
 second there; core.preston deposits it on the part's grid, over the cells each face
 covers. The patch found at a sample is carried over the sample period.
 
-Input ports: contact_results, body_poses, body_spatial_velocities (the plant's).
+Input ports: contact_results, body_poses, body_spatial_velocities (the plant's),
+query_object (SceneGraph's; read only when the plant's contact model is point contact).
 Output port: removal_rate (2: the volume removed per second, m³/s, and the pressure field's
 normal force, N) at the last sample.
 State: the volume removed per grid cell (m³, row-major [ny, nx]), then the totals: volume
@@ -25,9 +27,10 @@ from typing import Optional, Tuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.geometry import HydroelasticContactRepresentation, QueryObject
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
-from pydrake.multibody.plant import ContactResults
+from pydrake.multibody.plant import ContactModel, ContactResults
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_polish.cell import TOOL_FACE_SIDE
@@ -157,6 +160,9 @@ class RemovalAccumulator(LeafSystem):
         self._lattice = face_lattice(TOOL_FACE_SIDE, 0.5 * grid.cell)
         self._contact = self.DeclareAbstractInputPort("contact_results",
                                                       AbstractValue.Make(ContactResults()))
+        self._query = self.DeclareAbstractInputPort("query_object",
+                                                    AbstractValue.Make(QueryObject()))
+        self._from_plant = plant.get_contact_model() != ContactModel.kPoint
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._velocities = self.DeclareAbstractInputPort(
@@ -186,9 +192,14 @@ class RemovalAccumulator(LeafSystem):
     def _patch(self, context) -> Optional[Tuple]:
         """(triangles [t, 3, 3] world, the pressure at their corners [t, 3]) of the
         tool-part contact surface, or None without contact."""
-        results = self._contact.Eval(context)
-        for i in range(results.num_hydroelastic_contacts()):
-            surface = results.hydroelastic_contact_info(i).contact_surface()
+        if self._from_plant:
+            results = self._contact.Eval(context)
+            surfaces = [results.hydroelastic_contact_info(i).contact_surface()
+                        for i in range(results.num_hydroelastic_contacts())]
+        else:
+            surfaces, _ = self._query.Eval(context).ComputeContactSurfacesWithFallback(
+                HydroelasticContactRepresentation.kPolygon)
+        for surface in surfaces:
             ids = {surface.id_M(), surface.id_N()}
             if ids & self._tool_ids and ids & self._part_ids:
                 return _triangles(surface)
