@@ -28,7 +28,8 @@ With more than one scenario the report ends with the performance targets (target
 each part's pace against the flat plate's `comparison_asg` in the same bench (at least
 0.7), each scenario's wall time per plant step against its plant's own (at most 1.2×), and
 a removal run's real-time factor (at least 3) and its pace over the first and last quarter
-(within 10 %).
+(within 10 %). `--repeat N` runs every scenario N times in rounds and reports the medians
+(median_of_repeats; a part's pace ratio the median of the rounds' own, pace_ratio).
 """
 
 import collections
