@@ -282,14 +282,40 @@ def test_a_controller_process_loads_no_simulator_module():
 # ---------------------------------------------------------------------------------------
 # Split runs (wall-clock paced).
 
+# A station this far behind its own clock was not given real time by the machine: its step
+# takes about 0.8 ms of its 2.5 ms period, so a p99 lateness past one period or a delay of
+# ten periods (the watchdogs' budget is 100 ms) is the machine's scheduling; what such a run
+# shows is the machine, not the fault under test.
+STARVED_P99_MS, STARVED_MAX_MS = 2.5, 25.0
+
+
+def _station_lateness_ms(bridge):
+    """(p99, max) of the station's lateness behind its clock (ms; 0 if not recorded)."""
+    station = (bridge.get("deadlines") or {}).get("station") or {}
+    lateness = station.get("lateness_ms") or {}
+    return lateness.get("p99") or 0.0, lateness.get("max") or 0.0
+
+
 def split(tmp_path, *faults, duration=3.0, name="run"):
-    """A split run of comparison_asg: (metrics, bridge, log or None)."""
+    """A split run of comparison_asg: (metrics, bridge, log or None). A run whose station the
+    machine starved (STARVED_P99_MS, STARVED_MAX_MS) is run once more; starved twice, the
+    test is skipped with the figures (a real-time test needs the machine to itself)."""
     from drake_polish.bridge.split import SplitOptions, run_split
     from drake_polish.experiments.scenarios import load_scenario, resolve_scenario
-    out = tmp_path / name
-    metrics = run_split(load_scenario(resolve_scenario("comparison_asg")), out,
-                        SplitOptions(duration=duration, inject=list(faults), wait=30.0))
-    bridge = json.loads((out / "bridge.json").read_text())
+    late = []
+    for attempt in range(2):
+        out = tmp_path / (name if attempt == 0 else f"{name}_again")
+        metrics = run_split(load_scenario(resolve_scenario("comparison_asg")), out,
+                            SplitOptions(duration=duration, inject=list(faults), wait=30.0))
+        bridge = json.loads((out / "bridge.json").read_text())
+        p99, worst = _station_lateness_ms(bridge)
+        late.append(f"p99 {p99:.1f} ms, max {worst:.0f} ms")
+        if p99 <= STARVED_P99_MS and worst <= STARVED_MAX_MS:
+            break
+    else:
+        pytest.skip(f"the machine did not run the station in real time, twice: behind its "
+                    f"clock by {late[0]}, then {late[1]} (limits p99 {STARVED_P99_MS:g} ms, "
+                    f"max {STARVED_MAX_MS:g} ms)")
     log = dict(np.load(out / "log.npz")) if (out / "log.npz").is_file() else None
     return metrics, bridge, log
 
@@ -303,7 +329,7 @@ def _event(bridge, reason):
 @pytest.mark.slow
 def test_split_run_writes_the_results_folder_and_measures_drops(tmp_path):
     metrics, bridge, log = split(tmp_path, "drop:wrench:0.1")
-    folder = tmp_path / "run"
+    folder = tmp_path / ("run_again" if (tmp_path / "run_again").is_dir() else "run")
     assert sorted(p.name for p in folder.iterdir()) == [
         "bridge.json", "index.html", "log.npz", "metrics.json", "plots", "scenario.yaml"]
     assert metrics["status"] == "completed" and metrics["split"] is True
