@@ -228,6 +228,9 @@ def cmd_bench(args) -> int:
     if not (args.window > 0 and math.isfinite(args.window)):
         raise UsageError(f"{args.window} must be a finite number > 0 s", key="--window",
                          value=args.window)
+    if args.repeat < 1:
+        raise UsageError(f"{args.repeat} must be a whole number >= 1", key="--repeat",
+                         value=args.repeat)
     from drake_polish.experiments.bench import split_removal_suffix
     names = args.scenarios or ["comparison_asg"]
     for name in names:
@@ -236,9 +239,6 @@ def cmd_bench(args) -> int:
         from drake_polish.experiments.bench import is_bench_json
         from drake_polish.experiments.output import check_file_target
         check_file_target(Path(args.json), args.force, is_bench_json)
-    if args.repeat < 1:
-        raise UsageError(f"{args.repeat} must be a whole number >= 1", key="--repeat",
-                         value=args.repeat)
     print(main_bench(names, args.duration, args.window, args.json, args.readme,
                      parallel=not args.serial, removal=args.removal, repeat=args.repeat))
     return 0
@@ -417,7 +417,8 @@ def make_parser() -> argparse.ArgumentParser:
                        help="the scenario with its removal map and without it (what the "
                             "map costs), instead of beside the 1 ms reference")
     bench.add_argument("--repeat", type=int, default=1, metavar="N",
-                       help="run each pair N times and report the medians (default 1)")
+                       help="run every scenario N times, in rounds, and report the medians "
+                            "(default 1)")
     bench.add_argument("--json", metavar="FILE", help="also write the measurements to FILE")
     bench.add_argument("--force", action="store_true",
                        help="replace an earlier bench's --json file")

@@ -5,7 +5,7 @@
 Runs the scenario at its defaults, with a square grid of its own across-spacing (what a
 cylinder had before its axial grid), with a 4 x 4 mm grid, and with a 4 x 4 mm grid at the
 1 ms plant step (the reference), two at a time, and prints each one's contact-phase metrics
-and its differences from the reference against the bench's convergence tolerances
+and the bench's convergence tolerances it breaks against the reference (bench.convergence)
 (docs/parts.md, "Along a cylinder's axis"). The 4 mm runs are slow: about 4 minutes each for
 30 s on this machine.
 """
@@ -40,7 +40,7 @@ def main():
     parser.add_argument("--scenario", default="curved_cylinder")
     parser.add_argument("--duration", type=float, default=30.0)
     args = parser.parse_args()
-    from drake_polish.experiments.bench import TOLERANCES
+    from drake_polish.experiments.bench import convergence
     from drake_polish.experiments.scenarios import resolve_scenario
     path = str(resolve_scenario(args.scenario))
     jobs = [("the defaults", None, None), ("square grid", "square", None),
@@ -54,15 +54,12 @@ def main():
           "XY RMS (mm) | contact, losses | real-time factor | beyond a tolerance |")
     print("|---|---|---|---|---|---|---|---|")
     for label, (gx, gy), h, rtf, m in rows:
-        broken = [key for key, tol in TOLERANCES.items() if abs(m[key] - reference[key]) > tol]
-        if (m["contact_fraction"], m["contact_losses"]) != (reference["contact_fraction"],
-                                                            reference["contact_losses"]):
-            broken.append("contact")
+        broken = convergence({"metrics": m}, {"metrics": reference})
         print(f"| {label} | {gx * 1e3:g} × {gy * 1e3:g}, {h * 1e3:g} | "
               f"{m['force_rms_error_N']:.3f} / {m['force_max_abs_error_N']:.2f} | "
               f"{m['tilt_rms_deg']:.3f} | {m['xy_rms_mm']:.3f} | "
               f"{m['contact_fraction']:.3f}, {m['contact_losses']} | {rtf:.2f} | "
-              f"{', '.join(broken) or 'none'} |")
+              f"{'; '.join(broken) or 'none'} |")
 
 
 if __name__ == "__main__":

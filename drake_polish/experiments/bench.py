@@ -428,18 +428,24 @@ def _flat_name(data: Dict[str, List[dict]]) -> Optional[str]:
                  and runs[0].get("removal") is not True), None)
 
 
-def pace_ratio(data: Dict[str, List[dict]], name: str,
-               rounds: Optional[List[Dict[str, List[dict]]]] = None) -> Optional[float]:
-    """A scenario's real-time factor over the flat plate's (FLAT_REFERENCE's defaults): with
-    repeated rounds, the median of each round's ratio (both measured in the same round, so
-    that the machine's drift between rounds cancels)."""
-    import statistics
+def round_ratios(data: Dict[str, List[dict]], name: str,
+                 rounds: Optional[List[Dict[str, List[dict]]]] = None) -> List[float]:
+    """A scenario's real-time factor over the flat plate's (FLAT_REFERENCE's defaults), in
+    each round (both measured in the same round); [] without the flat plate."""
     flat = _flat_name(data)
     if flat is None:
-        return None
-    rounds = rounds or [data]
-    return statistics.median(round_[name][0]["real_time_factor"]
-                             / round_[flat][0]["real_time_factor"] for round_ in rounds)
+        return []
+    return [round_[name][0]["real_time_factor"] / round_[flat][0]["real_time_factor"]
+            for round_ in (rounds or [data])]
+
+
+def pace_ratio(data: Dict[str, List[dict]], name: str,
+               rounds: Optional[List[Dict[str, List[dict]]]] = None) -> Optional[float]:
+    """The median of round_ratios (a round's runs share the same minutes of the machine, so
+    that its drift between rounds cancels); None without the flat plate."""
+    import statistics
+    ratios = round_ratios(data, name, rounds)
+    return statistics.median(ratios) if ratios else None
 
 
 def targets_report(data: Dict[str, List[dict]],
@@ -450,6 +456,8 @@ def targets_report(data: Dict[str, List[dict]],
     round (bench --repeat), for the ratios."""
     flat_name = _flat_name(data)
     flat = data[flat_name][0] if flat_name else None
+    if not data or (flat is None and len(data) < 2):
+        return ""
     rows = ["| scenario | run | real-time factor | against the flat plate (≥ "
             f"{TARGETS['pace_ratio']:g}) | wall / plant per step (≤ {TARGETS['overhead']:g}×) "
             f"| first / last quarter (within {TARGETS['pace_flatness']:.0%}) |",
@@ -463,8 +471,7 @@ def targets_report(data: Dict[str, List[dict]],
             ratio_cell = f"{ratio:.2f}: {_verdict(ratio >= TARGETS['pace_ratio'])}"
             if rounds and len(rounds) > 1:
                 ratio_cell += " (median of " + ", ".join(
-                    f"{r[name][0]['real_time_factor'] / r[flat_name][0]['real_time_factor']:.2f}"
-                    for r in rounds) + ")"
+                    f"{value:.2f}" for value in round_ratios(data, name, rounds)) + ")"
         elif run is flat:
             ratio_cell = "1 (the reference)"
         rtf = f"{run['real_time_factor']:.2f}"
@@ -483,8 +490,6 @@ def targets_report(data: Dict[str, List[dict]],
             f"{overhead:.2f}×: {_verdict(overhead <= TARGETS['overhead'])}"
         rows.append(f"| {split_removal_suffix(name)[0]} | {run['label']} | {rtf} | "
                     f"{ratio_cell} | {overhead_cell} | {flat_cell} |")
-    if len(rows) == 2 or (flat is None and len(data) < 2):
-        return ""
     rounds_note = f", {len(rounds)} rounds, each ratio within its round" if rounds and \
         len(rounds) > 1 else ""
     return f"**Performance targets** (this bench's runs, side by side as above{rounds_note})" \
