@@ -95,6 +95,35 @@ def test_a_mesh_surface_interpolates_the_height_and_the_normal():
         assert np.degrees(np.arccos(np.dot(mesh.normal(x, y), analytic.normal(x, y)))) < 0.2
 
 
+
+def test_a_mesh_surfaces_lookup_finds_the_triangle_a_search_of_all_finds():
+    """Along a seeded walk (the tool's: small steps, so the last triangle is mostly the
+    next one's) and at scattered points, on and off the mesh: the height is the one
+    interpolated in a triangle that contains the point, found by testing every triangle."""
+    analytic = AnalyticSurface(PartConfig(shape="saddle", radius=0.6, radius_y=0.8), HALF)
+    vertices, triangles = grid_surface(analytic, (0.03, 0.017))
+    mesh = MeshSurface(vertices, triangles)
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+
+    def searched(x, y):
+        w1 = ((x - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (y - a[:, 1])) / det
+        w2 = ((b[:, 0] - a[:, 0]) * (y - a[:, 1]) - (x - a[:, 0]) * (b[:, 1] - a[:, 1])) / det
+        w = np.stack([1 - w1 - w2, w1, w2], axis=1)
+        t = int(np.argmax(w.min(axis=1)))
+        return float(w[t] @ vertices[triangles[t], 2]), float(w[t].min())
+
+    rng = np.random.default_rng(7)
+    walk = np.cumsum(rng.normal(0.0, 0.002, (400, 2)), axis=0) + [0.05, -0.02]
+    scattered = rng.uniform(-HALF, HALF, (200, 2))
+    for x, y in np.vstack([walk, scattered]):
+        expected, worst = searched(x, y)
+        assert worst >= -1e-12  # inside the footprint
+        assert mesh.height(x, y) == pytest.approx(expected, abs=1e-12)
+    # Off the mesh: the nearest vertex's height.
+    assert mesh.height(HALF + 0.05, 0.0) == pytest.approx(
+        vertices[np.argmin(np.hypot(vertices[:, 0] - HALF - 0.05, vertices[:, 1])), 2])
+
 @pytest.mark.parametrize("changes, words", [
     (dict(shape="cone"), "is not a part shape"),
     (dict(shape="cylinder", radius=0.2), "too small"),

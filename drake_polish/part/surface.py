@@ -113,9 +113,12 @@ class MeshSurface(Surface):
         v = self.vertices
         self.bounds = (float(v[:, 0].min()), float(v[:, 0].max()),
                        float(v[:, 1].min()), float(v[:, 1].max()))
-        # Triangles bucketed on an xy grid for the lookup.
+        # Triangles bucketed on an xy grid for the lookup; each triangle's corner a, its edges
+        # b - a, c - a and their determinant as plain floats (the lookup runs at every
+        # plant step, and numpy's per-element indexing would dominate it).
         self._cell = cell
         self._buckets = {}
+        self._frames = []
         for t, tri in enumerate(self.triangles):
             p = v[tri]
             i0, i1 = (int(math.floor(c / cell)) for c in (p[:, 0].min(), p[:, 0].max()))
@@ -123,23 +126,36 @@ class MeshSurface(Surface):
             for i in range(i0, i1 + 1):
                 for j in range(j0, j1 + 1):
                     self._buckets.setdefault((i, j), []).append(t)
+            (ax, ay), (bx, by), (cx, cy) = p[:, :2].tolist()
+            ux, uy, wx, wy = bx - ax, by - ay, cx - ax, cy - ay
+            self._frames.append((ax, ay, ux, uy, wx, wy, ux * wy - wx * uy))
+        self._heights = self.vertices[self.triangles, 2].tolist()
+        self._last = None  # the triangle the last lookup found the point in
+
+    def _weights(self, t, x, y):
+        ax, ay, ux, uy, wx, wy, det = self._frames[t]
+        w1 = ((x - ax) * wy - wx * (y - ay)) / det
+        w2 = (ux * (y - ay) - (x - ax) * uy) / det
+        return (1 - w1 - w2, w1, w2)
 
     def _locate(self, x, y):
         """(triangle, barycentric weights) of the point, or the nearest vertex's triangle."""
+        if self._last is not None:
+            # The tool moves a fraction of a triangle per plant step: mostly the same one.
+            w = self._weights(self._last, x, y)
+            if min(w) >= 0:
+                return self._last, w
         key = (int(math.floor(x / self._cell)), int(math.floor(y / self._cell)))
         best = None
         for t in self._buckets.get(key, ()):
-            a, b, c = self.vertices[self.triangles[t]]
-            det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
-            if det == 0:
+            if self._frames[t][6] == 0:
                 continue
-            w1 = ((x - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (y - a[1])) / det
-            w2 = ((b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1])) / det
-            w = (1 - w1 - w2, w1, w2)
+            w = self._weights(t, x, y)
             worst = min(w)
             if best is None or worst > best[2]:
                 best = (t, w, worst)
             if worst >= 0:
+                self._last = t
                 break
         if best is None:  # off the mesh: the nearest vertex, flat around it
             k = int(np.argmin((self.vertices[:, 0] - x) ** 2 + (self.vertices[:, 1] - y) ** 2))
@@ -155,7 +171,7 @@ class MeshSurface(Surface):
 
     def height(self, x, y):
         t, w = self._locate(x, y)
-        z = self.vertices[self.triangles[t], 2]
+        z = self._heights[t]
         return float(w[0] * z[0] + w[1] * z[1] + w[2] * z[2])
 
     def normal(self, x, y):
