@@ -101,25 +101,25 @@ def _joint_chain(plant, body, X_W_rest, cfg, k_scale):
 
 
 @contextlib.contextmanager
-def elements_station():
-    """MakePolishingStation with the plate on the joint chain instead of PlateSupport."""
+def elements_station(duration):
+    """MakePolishingStation with the plate on the joint chain instead of PlateSupport, for a
+    run of `duration` (s) that its support must hold on the table throughout."""
     from pydrake.systems.primitives import ConstantVectorSource
 
     from drake_polish import station
     from drake_polish.cell import PLATE_MODEL
     load, add_support = station.load_station_cell, station._AddPlateSupport
-    built = {}
+    chain = []
 
     def load_with_joints(plant, config, prepared=None):
         result = load(plant, config, prepared)
-        k_scale = _check_table_window(config.plate_support, built["duration"])
-        built["chain"] = _joint_chain(plant, plant.GetBodyByName(PLATE_MODEL),
-                                      _rest_pose(load, config, prepared), config.plate_support,
-                                      k_scale)
+        k_scale = _check_table_window(config.plate_support, duration)
+        chain[:] = _joint_chain(plant, plant.GetBodyByName(PLATE_MODEL),
+                                _rest_pose(load, config, prepared), config.plate_support, k_scale)
         return result
 
     def add_elements(builder, plant, config, prepared):
-        instance, feedforward = built["chain"]
+        instance, feedforward = chain
         desired = builder.AddNamedSystem("support_rest_state",
                                          ConstantVectorSource(np.zeros(12)))
         builder.Connect(desired.get_output_port(), plant.get_desired_state_input_port(instance))
@@ -131,21 +131,30 @@ def elements_station():
 
     station.load_station_cell, station._AddPlateSupport = load_with_joints, add_elements
     try:
-        yield built
+        yield
     finally:
         station.load_station_cell, station._AddPlateSupport = load, add_support
 
 
-def _run(path, label, elements, step, duration):
-    from drake_polish.experiments.run import polishing_metrics, simulate_polishing
+def _scenario(path, step, duration):
+    """The scenario at `step` (None: its own), its phases cut to `duration`."""
     from drake_polish.scenario import load_polishing_scenario
     scenario = load_polishing_scenario(path)
     scenario.phases = [p for p in scenario.phases if p.t1 <= duration]
     if step is not None:
         scenario.station.plant.time_step = step
+    return scenario
+
+
+def _station(elements, duration):
+    return elements_station(duration) if elements else contextlib.nullcontext()
+
+
+def _run(path, label, elements, step, duration):
+    from drake_polish.experiments.run import polishing_metrics, simulate_polishing
+    scenario = _scenario(path, step, duration)
     h = scenario.station.plant.time_step
-    with (elements_station() if elements else contextlib.nullcontext({})) as built:
-        built["duration"] = duration
+    with _station(elements, duration):
         result = simulate_polishing(scenario, duration, progress_stream=None)
     metrics = polishing_metrics(scenario, result, path, duration=duration)
     return label, elements, h, result.real_time_factor, metrics
@@ -162,13 +171,10 @@ def _paced(path, configs, duration, chunk=1.0):
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     from drake_polish.experiments.run import build_polishing
-    from drake_polish.scenario import load_polishing_scenario
     simulators = []
     for elements, step in configs:
-        scenario = load_polishing_scenario(path)
-        scenario.station.plant.time_step = step or scenario.station.plant.time_step
-        with (elements_station() if elements else contextlib.nullcontext({})) as built:
-            built["duration"] = duration
+        scenario = _scenario(path, step, duration)
+        with _station(elements, duration):
             diagram = build_polishing(scenario).diagram
         simulator = Simulator(diagram)
         ApplySimulatorConfig(scenario.simulator, simulator)
