@@ -180,8 +180,14 @@ def main(args) -> int:
     jobs = args.jobs if args.jobs is not None else min(len(paths), os.cpu_count() or 1)
     if jobs < 1:
         raise UsageError(f"{jobs} must be a whole number >= 1", key="--jobs", value=jobs)
-    # Every scenario is checked and prepared (its part, its start) before the first runs.
-    loaded = [prepare_scenario(load(path, args.removal)) for path in paths]
+    # Every scenario is checked and prepared (its part, its start) before the first runs;
+    # a raster's `spacing: auto` has its footprint measured first (not for a plan alone,
+    # which simulates nothing: it is refused with the command that measures it).
+    loaded = [load(path, args.removal) for path in paths]
+    if not args.plan_only:
+        from drake_polish.runs.tif import measure_auto_spacing
+        loaded = [measure_auto_spacing(each, jobs) for each in loaded]
+    loaded = [prepare_scenario(each) for each in loaded]
     if args.plan_only:
         from drake_polish.cli.plan import plan_only
         return plan_only(paths, loaded, targets, args.force, args.duration)

@@ -15,7 +15,9 @@ Both keep the scenario's controller, station and process (its tool motion, its k
 not its reference, phases or support keyframes (a lifted plate is not the footprint). From
 them: DIR/tif.json (the profile, its width, the removal rate, the flattest spacing and its
 ripple, and the curve it was chosen from), DIR/tif.npz (the footprint map, part frame) and
-DIR/plots/tif.png.
+DIR/plots/tif.png. The measurement is kept in the cache (scenario.footprint), where a
+raster's `spacing: auto` finds it; measure_auto_spacing measures it for a scenario that
+asks for it and has none kept.
 """
 
 import dataclasses
@@ -28,11 +30,13 @@ import numpy as np
 
 from drake_polish.config_io import merge
 from drake_polish.core.tif import flattest_spacing, stroke_profile
-from drake_polish.errors import UsageError
+from drake_polish.errors import ScenarioError, UsageError
 from drake_polish.results.folders import results_folder
 from drake_polish.runs.batch import run_batch
 from drake_polish.runs.run import RunOptions
 from drake_polish.scenario import prepare_scenario, scenario_from_data
+from drake_polish.scenario.footprint import (AUTO, footprint_dir, footprint_key,
+                                             keep_footprint, kept_footprint)
 from drake_polish.views.tif_plot import plot_tif
 
 # Time the tool takes to approach, press and settle before a path starts (s, generous: the
@@ -116,7 +120,33 @@ def run_tif(data: dict, source: str, out_dir: Path, options: TifOptions = TifOpt
         (tmp / "tif.json").write_text(json.dumps(summary, indent=2) + "\n")
         if "profile" in summary:
             plot_tif(tmp / "plots" / "tif.png", summary, tmp / "tif.npz")
+    keep_footprint(scenario_from_data(data, source).scenario, summary,
+                   {"length": options.length, "dwell": options.dwell, "grid": options.grid})
     return summary
+
+
+def measure_auto_spacing(loaded, jobs: int = 2):
+    """Measures the footprint of a scenario whose raster asks for `spacing: auto` and has
+    none kept (its runs in the cache's footprints/runs/<key>/, as `tif` writes them); the
+    scenario as it was. ScenarioError when the stroke does not complete."""
+    if (loaded.kind != "polishing" or loaded.scenario.reference.spacing != AUTO
+            or kept_footprint(loaded.scenario) is not None):
+        return loaded
+    if loaded.data is None:
+        raise ScenarioError("needs the scenario's data to measure the footprint",
+                            file=loaded.source, key="reference.spacing", value=AUTO)
+    out = footprint_dir() / "runs" / footprint_key(loaded.scenario)
+    name = Path(loaded.source).name or loaded.scenario.name
+    print(f"{name}: spacing auto: measuring the tool's footprint (a stroke, as `drake-polish "
+          f"tif` runs it) -> {out}", flush=True)
+    summary = run_tif(loaded.data, loaded.source, out, TifOptions(force=True, jobs=jobs))
+    if "spacing_mm" not in summary:
+        raise ScenarioError(f"is the measured footprint's, and its stroke did not give one: "
+                            f"{summary.get('reason', '')} (see {out})", file=loaded.source,
+                            key="reference.spacing", value=AUTO)
+    print(f"{name}: spacing auto: {summary['spacing_mm']:.1f} mm (ripple "
+          f"{summary['ripple_pct']:.1f} %)", flush=True)
+    return loaded
 
 
 def tif_summary(folder: Path, data: dict, options: TifOptions, metrics: dict) -> dict:

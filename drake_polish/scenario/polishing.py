@@ -36,6 +36,7 @@ from drake_polish.controller import ControllerConfig, PolishingControllerConfig
 from drake_polish.core.design_check import check_design
 from drake_polish.core.design_rules import Severity
 from drake_polish.errors import ConfigError, ScenarioError, prefixed, require
+from drake_polish.scenario.footprint import with_auto_spacing
 from drake_polish.start import check_start, solve_start_at
 from drake_polish.station import PreparedStation, StationConfig, prepare_station
 from drake_polish.station_profiles import apply_station_profile
@@ -247,8 +248,10 @@ def prepare_polishing_scenario(scenario: PolishingScenario,
                                source: str = "") -> PreparedScenario:
     """Generates the part, solves a computed start, checks the start and plans a planned
     reference path (ScenarioError naming the file, the key and the value). May write the
-    part's mesh into the cache."""
+    part's mesh into the cache. A raster's `spacing: auto` takes the kept footprint's
+    (scenario.footprint; refused when none is kept)."""
     try:
+        scenario = with_auto_spacing(scenario, source)
         with prefixed("station"):
             station = prepare_station(scenario.station,
                                       scenario.controller.level1.approach_speed)

@@ -27,6 +27,7 @@ from typing import Any, Dict, List, Optional, Sequence
 from drake_polish.config_io import (data_kind, merge, read_scenario_data,
                                     resolve_relative_files, resolve_shipped, typed_from_data)
 from drake_polish.errors import ScenarioError, UsageError, join_key
+from drake_polish.runs.tif import measure_auto_spacing
 from drake_polish.scenario import prepare_scenario, scenario_from_data
 
 SWEEP_KEYS = ("kind", "name", "description", "base", "overrides", "axes", "map")
@@ -322,7 +323,7 @@ def check_runs(sweep: Sweep, runs: List[SweepRun]) -> None:
     """Types and checks every run like a scenario file, then prepares it (the part's mesh,
     a computed start, the start check); the first that cannot run raises a ScenarioError
     naming the sweep file, the axis, the value and the key. Writes nothing but the part
-    cache."""
+    cache, and the footprint a raster's `spacing: auto` measures (each setting once)."""
     base = merge(sweep.base_data, sweep.overrides)
     folder = Path(sweep.source).parent
     prepared = {}
@@ -332,7 +333,8 @@ def check_runs(sweep: Sweep, runs: List[SweepRun]) -> None:
             loaded = scenario_from_data(resolve_relative_files(data, folder), "")
             key = run_hash(data)
             if key not in prepared:
-                prepared[key] = prepare_scenario(loaded)
+                # A raster's `spacing: auto`: its footprint measured (and kept) first.
+                prepared[key] = prepare_scenario(measure_auto_spacing(loaded))
         except ScenarioError as error:
             message = f"{where}: " + (f"{error.key}: " if error.key else "") + error.reason
             raise ScenarioError(message, file=sweep.source, key=None,

@@ -3,7 +3,7 @@ a planned tool path (raster, spiral, boundary, waypoints) given as a ReferenceTr
 
 import dataclasses
 import math
-from typing import List, Optional
+from typing import List, Optional, Union
 
 import numpy as np
 
@@ -62,7 +62,9 @@ class ReferencePathConfig:
             path engages, and the lead-in's time).
         clockwise: the direction seen from above.
         spacing (m): raster: the distance between passes, measured on the surface (the
-            passes are spread evenly between the margins, so no more than this apart);
+            passes are spread evenly between the margins, so no more than this apart),
+            or "auto": the spacing that sums the tool's measured footprint flattest
+            (`drake-polish tif`, kept in the cache; drake_polish.scenario.footprint);
             spiral: its pitch; boundary: between loops.
         angle_deg (deg): raster: the passes' direction about the part's z (0 = along x).
         margin (m): from the part's edge to the tool's centre on the outermost pass or
@@ -85,7 +87,7 @@ class ReferencePathConfig:
     period: float = 10.0
     lead_in: LeadInConfig = dataclasses.field(default_factory=LeadInConfig)
     clockwise: bool = False
-    spacing: float = 0.03
+    spacing: Union[float, str] = 0.03
     angle_deg: float = 0.0
     margin: float = 0.03
     overhang: float = 0.0
@@ -117,10 +119,16 @@ class ReferencePathConfig:
             require(math.isfinite(self.margin), "margin", self.margin, "must be a number (m)")
             require(0 <= self.overhang < math.inf, "overhang", self.overhang,
                     "must be a finite number >= 0 m")
-            if self.shape in ("raster", "spiral") or (self.shape == "boundary"
-                                                      and self.loops > 1):
-                require(0 < self.spacing < math.inf, "spacing", self.spacing,
-                        "must be a finite number > 0 m")
+            if self.spacing == "auto":
+                # The footprint measured is a straight pass's: the raster's parallel passes.
+                require(self.shape == "raster", "spacing", self.spacing,
+                        f"is a raster's (the spacing of its parallel passes from the tool's "
+                        f"measured footprint), not a {self.shape}'s: give a number (m)")
+            elif self.shape in ("raster", "spiral") or (self.shape == "boundary"
+                                                        and self.loops > 1):
+                require(not isinstance(self.spacing, str) and 0 < self.spacing < math.inf,
+                        "spacing", self.spacing,
+                        'must be a finite number > 0 m, or "auto" on a raster')
             if self.shape == "raster":
                 require(math.isfinite(self.angle_deg), "angle_deg", self.angle_deg,
                         "must be a number (deg)")
