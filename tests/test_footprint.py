@@ -99,7 +99,8 @@ def test_plan_only_does_not_measure(cache, tmp_path, capsys):
     file.write_text(yaml.safe_dump(merge(data, {"reference": {"spacing": "auto"}})))
     out = tmp_path / "plan"
     assert main(["run", str(file), "--plan-only", "--out", str(out)]) == 2
-    assert "reference.spacing" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "reference.spacing" in err and "`drake-polish tif auto.yaml` measures it" in err
     assert not out.exists() and not (cache / "footprints").exists()
 
 

@@ -8,6 +8,7 @@
     reference   docs/scenario_reference.md, generated from the config dataclasses
                 (`python3 -m drake_polish.scenario.reference` rewrites it)
     probe       each key's range, asked of the real checks (the reference quotes it)
+    footprint   the tool's measured footprint kept for a raster's `spacing: auto`
 
 Built on drake_polish.config_io (reading, typing, merge, shipped names), which the
 controller process loads without this package (it imports the simulator).

@@ -64,7 +64,7 @@ class ReferencePathConfig:
         spacing (m): raster: the distance between passes, measured on the surface (the
             passes are spread evenly between the margins, so no more than this apart),
             or "auto": the spacing that sums the tool's measured footprint flattest
-            (`drake-polish tif`, kept in the cache; drake_polish.scenario.footprint);
+            (measured by the tif command, kept in the cache; drake_polish.scenario.footprint);
             spiral: its pitch; boundary: between loops.
         angle_deg (deg): raster: the passes' direction about the part's z (0 = along x).
         margin (m): from the part's edge to the tool's centre on the outermost pass or
