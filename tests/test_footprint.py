@@ -85,7 +85,7 @@ def test_auto_is_a_rasters_and_a_word_other_than_auto_is_refused():
     for shape in ("spiral", "boundary"):
         with pytest.raises(ConfigError, match="is a raster's"):
             ReferencePathConfig(shape=shape, spacing="auto", loops=2).validate()
-    with pytest.raises(ConfigError, match='or "auto" on a raster'):
+    with pytest.raises(ConfigError, match=r'or "auto" \(parallel passes only\)'):
         ReferencePathConfig(shape="raster", spacing="wide").validate()
     # Where the spacing is unused (a circle), its value is not asked about.
     ReferencePathConfig(shape="circle", spacing="auto").validate()

@@ -82,6 +82,8 @@ def _values(t, default) -> list:
     if t is str:
         return ["?"]
     origin, args = typing.get_origin(t), typing.get_args(t)
+    if origin is typing.Union:  # a number or a word ("auto"): probed as each
+        return [v for arg in args if arg is not type(None) for v in _values(arg, default)]
     if origin in (list, typing.List) and args:
         n = max(1, len(default) if isinstance(default, list) else 1)
         if args[0] in (float, int):

@@ -128,7 +128,7 @@ class ReferencePathConfig:
                                                         and self.loops > 1):
                 require(not isinstance(self.spacing, str) and 0 < self.spacing < math.inf,
                         "spacing", self.spacing,
-                        'must be a finite number > 0 m, or "auto" on a raster')
+                        'must be a finite number > 0 m, or "auto" (parallel passes only)')
             if self.shape == "raster":
                 require(math.isfinite(self.angle_deg), "angle_deg", self.angle_deg,
                         "must be a number (deg)")
