@@ -123,3 +123,14 @@ def test_run_measures_the_footprint_once_and_plans_with_it(cache, tmp_path):
     assert main(["run", str(file), "--duration", "1", "--no-recording",
                  "--out", str(tmp_path / "b")]) == 0
     assert list((footprint_dir() / "runs").iterdir()) == runs
+
+
+def test_a_cache_that_cannot_be_written_keeps_nothing(tmp_path, monkeypatch):
+    """A file where the cache's folder should be: nothing kept, nothing raised (the tif
+    command's own folder holds the measurement)."""
+    blocker = tmp_path / "cache"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("DRAKE_POLISH_CACHE", str(blocker))
+    loaded = _raster(reference={"spacing": "auto"})
+    assert keep_footprint(loaded.scenario, {"spacing_mm": 25.0}) is None
+    assert kept_footprint(loaded.scenario) is None

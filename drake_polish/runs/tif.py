@@ -144,6 +144,10 @@ def measure_auto_spacing(loaded, jobs: int = 2):
         raise ScenarioError(f"is the measured footprint's, and its stroke did not give one: "
                             f"{summary.get('reason', '')} (see {out})", file=loaded.source,
                             key="reference.spacing", value=AUTO)
+    if kept_footprint(loaded.scenario) is None:
+        raise ScenarioError(f"is the measured footprint's, and the cache {footprint_dir()} "
+                            f"cannot keep it (set DRAKE_POLISH_CACHE); the measurement is in "
+                            f"{out}", file=loaded.source, key="reference.spacing", value=AUTO)
     print(f"{name}: spacing auto: {summary['spacing_mm']:.1f} mm (ripple "
           f"{summary['ripple_pct']:.1f} %)", flush=True)
     return loaded

@@ -62,15 +62,19 @@ def kept_footprint(scenario) -> Optional[dict]:
 
 def keep_footprint(scenario, summary: dict, stroke: Optional[dict] = None) -> Optional[Path]:
     """Keeps a measurement (tif.json's content) with a spacing; returns the file, None when
-    there is nothing to keep (the stroke did not complete)."""
+    there is nothing to keep (the stroke did not complete) or the cache cannot be written
+    (the measurement's own folder still holds it)."""
     if "spacing_mm" not in summary:
         return None
     folder = footprint_dir()
-    folder.mkdir(parents=True, exist_ok=True)
     file = folder / f"{footprint_key(scenario, stroke)}.json"
     temporary = file.with_suffix(f".{os.getpid()}.tmp")
-    temporary.write_text(json.dumps(summary, indent=2) + "\n")
-    os.replace(temporary, file)  # whole or not at all: a sweep's workers may race
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        temporary.write_text(json.dumps(summary, indent=2) + "\n")
+        os.replace(temporary, file)  # whole or not at all: a sweep's workers may race
+    except OSError:
+        return None
     return file
 
 
