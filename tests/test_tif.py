@@ -58,11 +58,13 @@ def test_the_profile_averages_the_steady_middle_of_the_pass():
 
 
 @pytest.mark.slow
-def test_the_tif_command_measures_a_flat_plates_stroke(tmp_path):
+def test_the_tif_command_measures_a_flat_plates_stroke(tmp_path, capsys):
     """A 60 mm stroke at 15 N on the flat plate: a pass removes k_p·F per metre (Preston's
     law summed across the face) within 10 %, over about the face's 43 mm."""
     out = tmp_path / "tif"
     assert main(["tif", "raster_flat", "--length", "0.06", "--out", str(out)]) == 0
+    # A stroke of its own length is kept, but not for `spacing: auto` (the default stroke's).
+    assert "kept for a raster's" not in capsys.readouterr().out
     summary = json.loads((out / "tif.json").read_text())
     k_p, force = summary["preston_coefficient_m2_per_N"], summary["force_N"]
     assert summary["pass_volume_mm3_per_m"] == pytest.approx(k_p * force * 1e9, rel=0.1)

@@ -49,4 +49,9 @@ def main(args) -> int:
           f"{summary['footprint_width_mm']:.1f} mm; passes {summary['spacing_mm']:.1f} mm "
           f"apart sum flattest ({summary['ripple_pct']:.1f} % ripple, "
           f"{summary['mean_depth_per_pass_um']:.3g} µm per raster) -> {out}/tif.json")
+    from drake_polish.scenario import scenario_from_data
+    from drake_polish.scenario.footprint import kept_footprint
+    if kept_footprint(scenario_from_data(data, str(path)).scenario) is not None:
+        print(f"{path.stem}: kept for a raster's `spacing: auto` at this force, law, part and "
+              f"tool motion")
     return EXIT_COMPLETED
