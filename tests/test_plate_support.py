@@ -9,6 +9,7 @@ from drake_polish.cell import load_cell, plate_rest_pose
 from drake_polish.systems.plate_support import (PlateSupport, PlateSupportConfig,
                                                 SupportKeyframe, hanging_sheet,
                                                 interpolate_keyframes, keyframe_table)
+from drake_polish.systems.plate_support.sheet import LANDING, liftoff_length, sheet_force
 
 
 @pytest.fixture(scope="module")
@@ -87,13 +88,45 @@ def test_hanging_sheet_compliance_by_hand():
     assert k == pytest.approx(1 / compliance)
     assert h == pytest.approx(0.05)
     assert slope == pytest.approx(0.2)
-    assert hanging_sheet(-0.01, 0.1, config, 1.0) == (0.0, 0.0, 0.0)
+    assert hanging_sheet(-0.1, 0.1, config, 1.0) == (0.0, 0.0, 0.0)  # on the table
     assert hanging_sheet(0.25, 0.0, config, 1.0) == (0.0, 0.0, 0.0)
+
+
+def test_sheet_leaves_the_table_tangentially_over_the_liftoff_length():
+    """Across the lift-off line the unloaded sheet is the parabola tangent to the table at
+    ξ = -L/2 and to h = H·ξ/D at +L/2, L = (8·EI/k_table)^(1/3) = 0.1183 m; at the line
+    itself the beam's stiffness is the table's."""
+    config = PlateSupportConfig()
+    L = liftoff_length(config)
+    assert L == pytest.approx((8 * 1.035 / 5e3) ** (1 / 3)) and L == pytest.approx(0.1183,
+                                                                                   abs=1e-4)
+    h, slope, k = hanging_sheet(0.0, 0.1, config, 1.0)
+    assert h == pytest.approx(0.1 * (L / 2) ** 2 / (2 * L * 0.5))
+    assert slope == pytest.approx(0.1 / 0.5 / 2) and k == pytest.approx(5e3)
+    for xi, h_expected, slope_expected in ((-L / 2, 0.0, 0.0), (L / 2, 0.1 * L / 2 / 0.5, 0.2)):
+        for side in (-1e-9, 1e-9):
+            h, slope, _ = hanging_sheet(xi + side, 0.1, config, 1.0)
+            assert h == pytest.approx(h_expected, abs=1e-9)
+            assert slope == pytest.approx(slope_expected, abs=1e-7)
+    # Beyond the hand (ξ > D) the overhang goes on straight, as stiff as the hand.
+    h, slope, k = hanging_sheet(0.6, 0.1, config, 1.0)
+    assert (h, slope, k) == (pytest.approx(0.12), pytest.approx(0.2), pytest.approx(2e3))
+
+
+def test_sheet_force_closes_the_gap_then_meets_the_table():
+    """f = k_hanging·min(u, h) + k_table·max(0, u - h), its corner rounded over LANDING."""
+    k_hang, k_table, h = 400.0, 5e3, 0.01
+    assert sheet_force(0.004, h, k_hang, k_table) == (pytest.approx(1.6), k_hang)
+    f, k = sheet_force(0.015, h, k_hang, k_table)
+    assert f == pytest.approx(400 * 0.01 + 5e3 * 0.005) and k == k_table
+    f, k = sheet_force(h, h, k_hang, k_table)  # mid-landing: half the table's stiffness added
+    assert k == pytest.approx(k_hang + 0.5 * (k_table - k_hang))
+    assert f == pytest.approx(k_hang * h + (k_table - k_hang) * LANDING / 8)
 
 
 def test_held_corner_softens_the_support_under_the_tool(plant):
     """With the corner lifted, a press at the plate centre meets the hanging sheet's stiffness
-    (a few hundred N/m), and the table's added once pushed through the gap h."""
+    (a few hundred N/m), and the table's once pushed through the gap h onto it."""
     config = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.1)])
     support = _support(plant, config)
     xi = 0.5 - np.hypot(0.2, 0.2)  # the centre's distance from the lift-off line
@@ -103,10 +136,11 @@ def test_held_corner_softens_the_support_under_the_tool(plant):
     _, state = _evaluate(plant, support, X)
     assert state[6] == pytest.approx(k_hang)
     assert k_hang < 1e3
-    # Pushed below the table: both act.
+    # Pushed below the table: the sheet lies on the mount, which takes the further press.
     X = plate_rest_pose(plant) @ RigidTransform([0, 0, -0.001])
-    _, state = _evaluate(plant, support, X)
-    assert state[6] == pytest.approx(k_hang + 5e3)
+    F, state = _evaluate(plant, support, X)
+    assert state[6] == pytest.approx(5e3)
+    assert F.translational()[2] - 0.576 * 9.81 == pytest.approx(k_hang * h + 5e3 * 0.001)
 
 
 def test_keyframes_interpolate_linearly_and_hold_at_the_ends():
@@ -245,3 +279,110 @@ def test_a_curved_part_cannot_be_lifted_at_a_corner(curved):
     with pytest.raises(ValueError, match="curved part cannot be lifted"):
         PlateSupport(plant, plant.GetBodyByName("plate"), plant.GetFrameByName("tcp"),
                      X_rest, lifted, surface=surface)
+
+
+# The continuity of the corner-held sheet's force: fine sweeps through a Context across
+# every boundary of its branches (the lift-off band at ξ = ±L/2 and the line ξ = 0, the
+# held corner ξ = D, the landing at u = h, the lift leaving 0), each step's change bounded
+# by the slope the model allows times the step.
+LIFTED = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.1)])
+
+
+def _diagonal_sweep(plant, support, config, xis, offset=(0.0, 0.0), dz=-0.002):
+    """(normal force less the weight, torque, k, u) with the tool at distance ξ from the
+    lift-off line, on the diagonal through the held corner moved by offset (m)."""
+    d = np.array(config.held_corner) / np.linalg.norm(config.held_corner)
+    base = np.linalg.norm(config.held_corner) - config.free_span
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, dz])
+    rows = []
+    for xi in xis:
+        s = (xi + base) * d + np.asarray(offset)
+        F, state = _evaluate(plant, support, X, tcp_in_plate=s)
+        rows.append([F.translational()[2] - 0.576 * 9.81, *F.rotational(), state[6], state[8]])
+    rows = np.array(rows)
+    return rows[:, 0], rows[:, 1:4], rows[:, 4], rows[:, 5]
+
+
+def _largest_steps(values):
+    return np.max(np.abs(np.diff(values, axis=0)))
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0), (-0.02, 0.02)])
+def test_force_is_continuous_across_the_liftoff_line(plant, offset):
+    """Pressed 2 mm at points 0.5 mm apart through the lift-off band (ξ from the plate's
+    corner, -0.066 m, to 0.1 m; on the diagonal and through the sheet point (-0.17, -0.13)):
+    no step in force beyond (2·k_max·H/D + |u|·max|dk/dξ|)·Δξ (5e3 N/m·Δξ, with a margin
+    of 2), in torque beyond 2e3 N·m/m·Δξ, in k beyond 2e5 N/m²·Δξ. The model of main
+    doubled the force (k_hanging + k_table = 1e4 N/m) and turned the plate's normal by
+    11° at ξ = 0: a step of 10 N (and of 20 N·m in torque)."""
+    support = _support(plant, LIFTED)
+    step = 5e-4
+    xis = np.arange(-0.07, 0.1 + step / 2, step)
+    f, tau, k, _ = _diagonal_sweep(plant, support, LIFTED, xis, offset)
+    assert _largest_steps(f) < 5e3 * step
+    assert _largest_steps(tau) < 2e3 * step
+    assert _largest_steps(k) < 2e5 * step
+    # On the table side the table alone, past the line the sheet pressed onto the table.
+    assert k[0] == pytest.approx(5e3) and k[-1] == pytest.approx(5e3)
+    if offset == (0.0, 0.0):  # the plate's corner on the table: the table alone
+        assert f[0] == pytest.approx(5e3 * 0.002, rel=1e-6)
+
+
+def test_force_is_continuous_across_the_held_corner(plant):
+    """A corner held at (0.1, 0.1) m leaves plate beyond the hand (ξ > D): across ξ = D the
+    force, torque and k step no more than the slope allows (the overhang goes on at the
+    span's slope; main's flattened it, turning the normal by 11° there)."""
+    config = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.1)],
+                                held_corner=[0.1, 0.1])
+    support = _support(plant, config)
+    step = 5e-4
+    xis = np.arange(0.45, 0.55 + step / 2, step)
+    f, tau, k, _ = _diagonal_sweep(plant, support, config, xis, dz=-0.002)
+    assert _largest_steps(f) < 5e3 * step
+    assert _largest_steps(tau) < 2e3 * step
+    assert _largest_steps(k) < 2e5 * step
+
+
+@pytest.mark.parametrize("tcp_in_plate", [(0.0, 0.0), (-0.17, -0.13)])
+def test_force_and_stiffness_are_continuous_in_the_deflection(plant, tcp_in_plate):
+    """The plate moving down at 0.1 m/s, pressed in 10 µm steps through the landing on the
+    table (u = h): force steps below (k_max + ζ·|u̇|·√(m/k_hanging)·k_table/LANDING)·Δu (the
+    spring and the damping made from k), k below k_table/LANDING·Δu. At the plate's centre
+    and at the sheet point where main's model chattered (ξ = 5 mm); main's k jumped by
+    k_table there, its damping force by 2.5 N and 1.4 N."""
+    support = _support(plant, LIFTED)
+    xi = np.dot(tcp_in_plate, [0.5 ** 0.5] * 2) + 0.5 - np.hypot(0.2, 0.2)
+    h, _, k_hang = hanging_sheet(xi, 0.1, LIFTED, 1.0)
+    step = 1e-5
+    dzs = h - np.arange(h - 3 * LANDING, h + 3 * LANDING, step)  # u = h - dz from -3 to 3 mm
+    v = np.array([0, 0, 0, 0, 0, -0.1])
+    rows = []
+    for dz in dzs:
+        F, state = _evaluate(plant, support, plate_rest_pose(plant) @ RigidTransform([0, 0, dz]),
+                             tcp_in_plate=tcp_in_plate, v_plate=v)
+        rows.append([F.translational()[2], *F.rotational(), state[6], state[8] - h])
+    rows = np.array(rows)
+    assert rows[0, 5] < -LANDING and rows[-1, 5] > LANDING  # through the whole landing
+    k_max = max(k_hang, 5e3)
+    slope = k_max + 0.3 * 0.1 * np.sqrt(0.576 / min(k_hang, 5e3)) * 5e3 / LANDING
+    assert _largest_steps(rows[:, 0]) < slope * step
+    assert _largest_steps(rows[:, 4]) < 5e3 / LANDING * step
+    # The torque: the force's moment (|r| < 0.3 m) and the tilt spring k·ℓ² on the angle
+    # to the unloaded normal (< H/D = 0.2 rad), whose k changes by k_table over LANDING.
+    tilt = 0.1155 ** 2 * 0.2 * 5e3 / LANDING
+    assert _largest_steps(rows[:, 1:4]) < (0.3 * slope + tilt) * step
+    assert rows[0, 4] == pytest.approx(k_hang) and rows[-1, 4] == pytest.approx(5e3)
+
+
+def test_pressed_sheet_force_is_continuous_as_the_corner_leaves_the_table(plant):
+    """Pressed 3 mm at the plate centre, the force just after the lift starts (1 µm) is the
+    table's: lifting the corner does not step it (main's added k_hanging·u = 1.2 N at once)."""
+    config = PlateSupportConfig(keyframes=[SupportKeyframe(time=0.0, lift=0.0),
+                                           SupportKeyframe(time=1.0, lift=0.1)])
+    support = _support(plant, config)
+    X = plate_rest_pose(plant) @ RigidTransform([0, 0, -0.003])
+    F0, s0 = _evaluate(plant, support, X, t=0.0)
+    F1, s1 = _evaluate(plant, support, X, t=1e-5)
+    assert s1[7] == pytest.approx(1e-6) and s0[7] == 0.0
+    assert abs(F1.translational()[2] - F0.translational()[2]) < 5e3 * 1e-6 * 2
+    assert s1[6] == pytest.approx(s0[6])

@@ -16,7 +16,7 @@ from drake_polish.systems.caching import DeclareCachedValue
 from drake_polish.systems.plate_support.config import PlateSupportConfig
 from drake_polish.systems.plate_support.hand import HandMotion, hand_draw_count
 from drake_polish.systems.plate_support.schedule import Schedule, keyframe_table, support_in_rest
-from drake_polish.systems.plate_support.sheet import hanging_sheet
+from drake_polish.systems.plate_support.sheet import hanging_sheet, sheet_force
 from drake_polish.systems.timing import ProfiledLeafSystem
 
 SupportState = namedview("SupportState", [
@@ -196,9 +196,7 @@ class PlateSupport(ProfiledLeafSystem):
         u = h - dot(z_S, sub(p_Ws, p_WS)) + s_P[2]
         u_dot = -dot(z_S, v_Ws)
         if k_hang > 0:
-            bottomed = u > h
-            f = k_hang * u + (k_table * (u - h) if bottomed else 0.0)
-            k_local = k_hang + (k_table if bottomed else 0.0)
+            f, k_local = sheet_force(u, h, k_hang, k_table)
         else:
             f, k_local = k_table * u, k_table
         c = min(2.0 * cfg.damping_ratio * math.sqrt(k_local * self._mass),
