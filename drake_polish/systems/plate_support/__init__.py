@@ -19,15 +19,19 @@ The unloaded sheet, and so h(s) and k(s):
   perpendicular to the diagonal through the held corner, at distance free_span D from it
   (3 mm polycarbonate is stiff enough to lift nearly straight: its heavy-elastica lift-off
   length exceeds the 0.57 m diagonal). With ξ the distance from that line toward the
-  corner, the unloaded height is h = H·ξ/D, and a point load at 0 < ξ < D meets the
-  bending of a beam of span D (simply supported by the table line and the hand):
+  corner, the unloaded height is h = H·ξ/D (rounded across the line into the parabola
+  tangent to the table over L = (8·EI/k_table)^(1/3), 0.118 m: the length a load spreads
+  along a sheet on the compliant mount), and a point load at 0 < ξ < D meets the bending
+  of a beam of span D (simply supported by the table line and the hand):
 
       1/k_hanging(ξ) = ξ²(D-ξ)²/(3·EI·D) + (ξ/D)²/k_hand + (1-ξ/D)²/k_table,
 
-  in parallel, once pushed down through the gap h to the table, with the table itself:
-  f(u) = u·k_hanging + k_table·max(0, u - h). This is where the compliance gradient comes
-  from: a tool circling on a sheet held at one corner meets soft bending on the lifted side
-  and the table's stiffness where it pushes the sheet down onto it.
+  until pushed down through the gap h onto the table, whose mount takes the further press:
+  f(u) = k_hanging·min(u, h) + k_table·max(0, u - h) (the corner rounded over 1 mm), so
+  that f and k are continuous in the tool's point, the deflection and the lift (see
+  sheet). This is where the compliance gradient comes from: a tool circling on a sheet
+  held at one corner meets soft bending on the lifted side and the table's stiffness where
+  it pushes the sheet down onto it.
 
 A curved part (drake_polish.part) lies on a fixture of its own shape: s is the point of its
 curved surface under the tool, held to where it rests with k(s) = table_stiffness; such a
@@ -46,8 +50,8 @@ Output ports: spatial_forces (to the plant's applied_spatial_force input),
     deflection u (m), the sheet point s_x, s_y under the tool (m, plate frame).
 
 Modules: config (the four configs), hand (the held corner's motion), schedule (the
-keyframes and the support frame they place), sheet (the corner-held sheet's stiffness),
-system (the LeafSystem).
+keyframes and the support frame they place), sheet (the corner-held sheet's height,
+stiffness and force), system (the LeafSystem).
 """
 
 from drake_polish.systems.plate_support.config import (HandMotionConfig, PlateSupportConfig,
