@@ -29,8 +29,8 @@ continuous too.
 from drake_polish.systems.plate_support.config import PlateSupportConfig
 
 # m: the deflection over which the sheet lands on the mount. It lands under the tool's
-# footprint, not at a point: a sheet sloped 0.2 (0.1 m over 0.5 m) closes its gap across a
-# 5 mm footprint over 1 mm of press.
+# 43 mm face, not at a point (sloped 1:5, 0.1 m over 0.5 m, the sheet closes its gap
+# across the face over 8 mm of press); 1 mm, less than that, only rounds the corner.
 LANDING = 1.0e-3
 
 
