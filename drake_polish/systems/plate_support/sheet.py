@@ -43,9 +43,11 @@ def liftoff_length(config: PlateSupportConfig) -> float:
 def hanging_sheet(xi, lift, config: PlateSupportConfig, scale: float):
     """(h, dh/dξ, k_hanging) of the corner-held sheet at ξ; k_hanging = 0 where the unloaded
     sheet lies on the table (ξ <= -L/2, or no lift)."""
+    if lift <= 0:
+        return 0.0, 0.0, 0.0
     D = config.free_span
     half = 0.5 * liftoff_length(config)
-    if lift <= 0 or xi <= -half:
+    if xi <= -half:
         return 0.0, 0.0, 0.0
     if xi < half:  # the parabola tangent to the table at -L/2 and to h = H·ξ/D at L/2
         h = lift * (xi + half) ** 2 / (4.0 * half * D)
