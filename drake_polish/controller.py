@@ -21,6 +21,9 @@ The force law (Level 1 and, for the sliding mode, its switching-gain adapter) is
 sub-Diagram with fixed ports (FORCE_LAW_INPUTS, FORCE_LAW_OUTPUTS): MakeForceLaw builds
 the one `controller.force_law` names (MakeSlidingModeForceLaw, the paper's; or a baseline:
 MakeBaselineForceLaw); another law replaces it by building a Diagram with the same ports.
+Along a path with a planned force (the dwell planner's ReferenceTrajectory.force) the
+force law has one input more, fz_ref (Fz,ref and its rate), from the reference path;
+without one it is built as it always was, on the constant controller.level1.fz_ref.
 """
 
 import dataclasses
@@ -128,8 +131,10 @@ def law_label(controller: ControllerConfig) -> str:
     return BASELINE_LABELS.get(controller.force_law, controller.switching_gain.law)
 
 
-# The force law's ports (its sub-Diagram exports exactly these).
+# The force law's ports (its sub-Diagram exports exactly these; and FORCE_REFERENCE_INPUT
+# where the force follows a planned profile).
 FORCE_LAW_INPUTS = ("wrench", "Jn", "arm_state")
+FORCE_REFERENCE_INPUT = "fz_ref"
 FORCE_LAW_OUTPUTS = ("A", "b", "phi", "sigma", "engaged", "acceleration", "switching_gain",
                      "adapted")
 # The controller's outputs besides qdot_command and status, for the runner's logs.
@@ -166,18 +171,19 @@ class PolishingControllerConfig:
     trajectory: Optional[ReferenceTrajectory] = None
 
 
-def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
-    """The paper's force law: SlidingModeForceTask and its SwitchingGainAdapter (Level 1)."""
+def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int,
+                            fz_ref_input: bool = False) -> Diagram:
+    """The paper's force law: SlidingModeForceTask and its SwitchingGainAdapter (Level 1);
+    with fz_ref_input, Fz,ref from its input fz_ref."""
     builder = DiagramBuilder()
     level1 = builder.AddNamedSystem("level1_sliding_mode", SlidingModeForceTask(
-        ctrl.level1, num_joints, ctrl.period))
+        ctrl.level1, num_joints, ctrl.period, fz_ref_input))
     adapter = builder.AddNamedSystem("switching_gain_adapter", SwitchingGainAdapter(
         ctrl.switching_gain, ctrl.period, len(LEVEL1_JN_ROWS)))
     builder.Connect(adapter.GetOutputPort("switching_gain"), level1.GetInputPort("switching_gain"))
     builder.Connect(level1.GetOutputPort("phi"), adapter.GetInputPort("phi"))
     builder.Connect(level1.GetOutputPort("engaged"), adapter.GetInputPort("enabled"))
-    for name in FORCE_LAW_INPUTS:
-        builder.ExportInput(level1.GetInputPort(name), name)
+    _ExportLawInputs(builder, level1, fz_ref_input)
     for name in _TASK_OUTPUTS:
         builder.ExportOutput(level1.GetOutputPort(name), name)
     for name in ("switching_gain", "adapted"):
@@ -187,28 +193,34 @@ def MakeSlidingModeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
     return diagram
 
 
-def MakeBaselineTask(ctrl: ControllerConfig, num_joints: int):
+def _ExportLawInputs(builder, level1, fz_ref_input: bool):
+    names = FORCE_LAW_INPUTS + ((FORCE_REFERENCE_INPUT,) if fz_ref_input else ())
+    for name in names:
+        builder.ExportInput(level1.GetInputPort(name), name)
+
+
+def MakeBaselineTask(ctrl: ControllerConfig, num_joints: int, fz_ref_input: bool = False):
     """The Level 1 task system of a baseline force law (ctrl.force_law: pi, admittance,
     impedance), on ctrl.level1's rows, approach and engagement."""
     if ctrl.force_law == "pi":
-        return PIForceTask(ctrl.level1, ctrl.pi, num_joints, ctrl.period)
+        return PIForceTask(ctrl.level1, ctrl.pi, num_joints, ctrl.period, fz_ref_input)
     if ctrl.force_law in ("admittance", "impedance"):
         return AdmittanceForceTask(ctrl.level1, getattr(ctrl, ctrl.force_law), num_joints,
-                                   ctrl.period)
+                                   ctrl.period, fz_ref_input)
     raise ValueError(f"{ctrl.force_law!r} is not a baseline force law (pi, admittance, "
                      f"impedance)")
 
 
-def MakeBaselineForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
+def MakeBaselineForceLaw(ctrl: ControllerConfig, num_joints: int,
+                         fz_ref_input: bool = False) -> Diagram:
     """A baseline force law (no switching gain: its switching_gain and adapted outputs are
     constant zeros, so that the logs and the supervisor see the same ports)."""
     builder = DiagramBuilder()
     level1 = builder.AddNamedSystem(f"level1_{ctrl.force_law}",
-                                    MakeBaselineTask(ctrl, num_joints))
+                                    MakeBaselineTask(ctrl, num_joints, fz_ref_input))
     zeros = builder.AddNamedSystem("no_switching_gain", ConstantVectorSource(
         np.zeros(len(LEVEL1_JN_ROWS))))
-    for name in FORCE_LAW_INPUTS:
-        builder.ExportInput(level1.GetInputPort(name), name)
+    _ExportLawInputs(builder, level1, fz_ref_input)
     for name in _TASK_OUTPUTS:
         builder.ExportOutput(level1.GetOutputPort(name), name)
     for name in ("switching_gain", "adapted"):
@@ -218,11 +230,12 @@ def MakeBaselineForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
     return diagram
 
 
-def MakeForceLaw(ctrl: ControllerConfig, num_joints: int) -> Diagram:
-    """The force law `ctrl.force_law` names."""
+def MakeForceLaw(ctrl: ControllerConfig, num_joints: int,
+                 fz_ref_input: bool = False) -> Diagram:
+    """The force law `ctrl.force_law` names (fz_ref_input: with the input fz_ref)."""
     if ctrl.force_law == "sliding_mode":
-        return MakeSlidingModeForceLaw(ctrl, num_joints)
-    return MakeBaselineForceLaw(ctrl, num_joints)
+        return MakeSlidingModeForceLaw(ctrl, num_joints, fz_ref_input)
+    return MakeBaselineForceLaw(ctrl, num_joints, fz_ref_input)
 
 
 def MakePolishingController(config: PolishingControllerConfig = PolishingControllerConfig(),
@@ -256,13 +269,18 @@ def MakePolishingController(config: PolishingControllerConfig = PolishingControl
     kinematics = builder.AddNamedSystem("tool_kinematics", ToolKinematics(
         arm_plant, TCP_FRAME, BASE_FRAME))
     builder.Connect(arm_state, kinematics.get_input_port())
-    law = builder.AddSystem(force_law if force_law is not None else MakeForceLaw(ctrl, n))
+    varying = config.trajectory is not None and config.trajectory.force is not None
+    law = builder.AddSystem(force_law if force_law is not None
+                            else MakeForceLaw(ctrl, n, varying))
     for name, port in (("wrench", wrench_seen), ("Jn", kinematics.GetOutputPort("Jn")),
                        ("arm_state", arm_state)):
         builder.Connect(port, law.GetInputPort(name))
 
     reference, level2, solver, integrator = _AddLevels2And3(
         builder, config, n, kinematics, law, arm_state)
+    if varying:  # the planned force along the path
+        builder.Connect(reference.GetOutputPort(FORCE_REFERENCE_INPUT),
+                        law.GetInputPort(FORCE_REFERENCE_INPUT))
     command = _AddCommunicationDelay(builder, int(config.faults.communication_delay_samples),
                                      Ts, n, integrator.get_output_port())
 

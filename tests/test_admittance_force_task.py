@@ -148,3 +148,44 @@ def test_error_scale_scales_the_pd_not_the_damper():
 def test_bad_configs_are_refused(change, match):
     with pytest.raises(ValueError, match=match):
         dataclasses.replace(AdmittanceForceTaskConfig(), **change).validate()
+
+
+# A varying Fz,ref (the dwell planner's force along the path), in a loop on a spring.
+
+def _loop_system(fz_ref_input, config=None):
+    from level1_loop import TS
+    level1 = dataclasses.replace(LEVEL1, approach_speed=0.0)
+    return AdmittanceForceTask(level1, config or AdmittanceForceTaskConfig(), 3, TS,
+                               fz_ref_input)
+
+
+@pytest.mark.parametrize("config", [AdmittanceForceTaskConfig(), impedance_config()])
+def test_a_constant_fz_ref_input_gives_the_very_same_loop(config):
+    from level1_loop import run_loop
+    alone, _ = run_loop(_loop_system(False, config), None)
+    fed, _ = run_loop(_loop_system(True, config), lambda t: -15.0)
+    np.testing.assert_array_equal(alone, fed)
+
+
+@pytest.mark.parametrize("config", [AdmittanceForceTaskConfig(), impedance_config()])
+def test_follows_a_ramp_of_fz_ref_with_the_rate_term(config):
+    """-15 to -25 N over 2 s: within 0.15 N from 0.5 s into the ramp. Without the damper
+    on v − v_ff the lag would be D·Ḟ/(P·k) = 2·Kc·Ḟ = 1.5 N; without the spring's moving
+    rest point the impedance would hold 1/1.1 of the change. Within 0.01 N 1.5 s after."""
+    from level1_loop import TS, ramp, run_loop
+    force, reference = run_loop(_loop_system(True, config), ramp)
+    t = np.arange(len(force)) * TS
+    error = force - reference
+    assert np.abs(error[(t > 1.5) & (t < 3.0)]).max() < 0.15
+    assert np.abs(error[t > 4.5]).max() < 0.01
+
+
+@pytest.mark.parametrize("config", [AdmittanceForceTaskConfig(), impedance_config()])
+def test_settles_after_a_step_of_fz_ref(config):
+    """-15 to -20 N at 1 s: within 0.01 N 2 s later, overshooting by less than 30 % of the
+    step (the rate term sees the step's backward difference for one tick)."""
+    from level1_loop import TS, run_loop, step
+    force, reference = run_loop(_loop_system(True, config), step)
+    t = np.arange(len(force)) * TS
+    assert np.abs((force - reference)[t > 3.0]).max() < 0.01
+    assert force.min() > -21.5

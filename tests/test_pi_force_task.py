@@ -119,3 +119,41 @@ def test_given_gains_override_the_design_rule():
 def test_bad_configs_are_refused(change, match):
     with pytest.raises(ValueError, match=match):
         dataclasses.replace(PIForceTaskConfig(), **change).validate()
+
+
+# A varying Fz,ref (the dwell planner's force along the path), in a loop on a spring.
+
+def _loop_system(fz_ref_input):
+    from level1_loop import TS
+    level1 = dataclasses.replace(LEVEL1, approach_speed=0.0)
+    return PIForceTask(level1, PIForceTaskConfig(), 3, TS, fz_ref_input)
+
+
+def test_a_constant_fz_ref_input_gives_the_very_same_loop():
+    from level1_loop import run_loop
+    alone, _ = run_loop(_loop_system(False), None)
+    fed, _ = run_loop(_loop_system(True), lambda t: -15.0)
+    np.testing.assert_array_equal(alone, fed)
+
+
+def test_follows_a_ramp_of_fz_ref_without_a_steady_error():
+    """-15 to -25 N over 2 s: within 0.1 N from 0.5 s into the ramp (the law's velocity
+    form and the contact make two integrators: no steady error on a ramp), and within
+    0.01 N of the end value 1.5 s after."""
+    from level1_loop import TS, ramp, run_loop
+    force, reference = run_loop(_loop_system(True), ramp)
+    t = np.arange(len(force)) * TS
+    error = force - reference
+    assert np.abs(error[(t > 1.5) & (t < 3.0)]).max() < 0.1
+    assert np.abs(error[t > 4.5]).max() < 0.01
+
+
+def test_settles_after_a_step_of_fz_ref():
+    """-15 to -20 N at 1 s: within 0.01 N 2 s later; the step's derivative kick (ė holds
+    the reference's jump) overshoots, by less than 40 % of the step (the planner's
+    profiles are rate-limited: it never asks a step)."""
+    from level1_loop import TS, run_loop, step
+    force, reference = run_loop(_loop_system(True), step)
+    t = np.arange(len(force)) * TS
+    assert np.abs((force - reference)[t > 3.0]).max() < 0.01
+    assert force.min() > -22.0

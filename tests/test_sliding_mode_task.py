@@ -278,3 +278,42 @@ def test_invalid_alignment_or_reengagement_config_raises(changes):
     config = dataclasses.replace(SlidingModeForceTaskConfig(), **changes)
     with pytest.raises(ValueError):
         SlidingModeForceTask(config, N, 0.02)
+
+
+# A varying Fz,ref (the dwell planner's force along the path), in a loop on a spring.
+
+def _loop_system(fz_ref_input):
+    from level1_loop import TS
+    config = dataclasses.replace(SlidingModeForceTaskConfig(), approach_speed=0.0)
+    return SlidingModeForceTask(config, 3, TS, fz_ref_input)
+
+
+LOOP_GAIN = [0.004, 0.05, 0.05]  # W̄·u⁺, about what ASG adapts to on the plate
+
+
+def test_a_constant_fz_ref_input_gives_the_very_same_loop():
+    """The input fed the config's constant: every tick's force equal, bit for bit."""
+    from level1_loop import run_loop
+    alone, _ = run_loop(_loop_system(False), None, gain=LOOP_GAIN)
+    fed, _ = run_loop(_loop_system(True), lambda t: -15.0, gain=LOOP_GAIN)
+    np.testing.assert_array_equal(alone, fed)
+
+
+def test_follows_a_ramp_of_fz_ref():
+    """-15 to -25 N over 2 s (5 N/s): within 0.25 N of it from 0.5 s into the ramp (the
+    switching's chatter), and within 0.15 N of the end value 1.5 s after."""
+    from level1_loop import TS, ramp, run_loop
+    force, reference = run_loop(_loop_system(True), ramp, gain=LOOP_GAIN)
+    t = np.arange(len(force)) * TS
+    error = force - reference
+    assert np.abs(error[(t > 1.5) & (t < 3.0)]).max() < 0.25
+    assert np.abs(error[t > 4.5]).max() < 0.15
+
+
+def test_settles_after_a_step_of_fz_ref():
+    """-15 to -20 N at 1 s: within 0.15 N 2 s later, overshooting by less than 0.2 N."""
+    from level1_loop import TS, run_loop, step
+    force, reference = run_loop(_loop_system(True), step, gain=LOOP_GAIN)
+    t = np.arange(len(force)) * TS
+    assert np.abs((force - reference)[t > 3.0]).max() < 0.15
+    assert force.min() > -20.2

@@ -89,19 +89,30 @@ class AdmittanceForceTask(ForceTaskBase):
     its pose at engagement E: the depth along E's z and the rotation vector's x, y, from the
     pose X_ET dead-reckoned from the measured twist Jn·q̇ (6 rows) every tick.
 
-    Input ports: wrench, Jn, arm_state (as SlidingModeForceTask; no switching_gain).
+    A varying Fz,ref (fz_ref_input) needs a term: the damper holds the virtual body at rest
+    where the force error vanishes, so a reference moving at Ḟz,ref would lag by
+    D·Ḟz,ref/(P·k). The damper acts on v − v_ff instead, v_ff = s·Ḟz,ref/k along z (the speed
+    into the part that moves the force with the reference on the stiffness estimate k),
+    and the spring's rest point moves with the reference, by s·(Fz,ref − Fz,ref,0)/k along
+    z (without it an impedance would hold a changed press only to κ/(1 + κ) of it).
+
+    Input ports: wrench, Jn, arm_state (as SlidingModeForceTask; no switching_gain), and
+        fz_ref (2) with fz_ref_input.
     Output ports: A, b, phi, sigma, engaged, acceleration.
     State: ForceTaskState, then [ė_f (3), p_ET (3), R_ET (9, row-major)].
     """
 
     def __init__(self, level1, config: AdmittanceForceTaskConfig = AdmittanceForceTaskConfig(),
-                 num_joints=7, period=0.02):
+                 num_joints=7, period=0.02, fz_ref_input: bool = False):
         """level1: the SlidingModeForceTaskConfig (Kc, Fz,ref, s, approach, engagement)."""
         super().__init__(level1, num_joints, period,
-                         law_state=np.concatenate([np.zeros(6), np.eye(3).ravel()]))
+                         law_state=np.concatenate([np.zeros(6), np.eye(3).ravel()]),
+                         fz_ref_input=fz_ref_input)
         self._admittance_config = config.validate()
         self._gains = config.gains(level1.kc)
         self._filter_weight = period / (config.derivative_time_constant + period)
+        # s/k along z: the tool's travel into the part per newton of press.
+        self._travel_per_newton = -self._minus_s / float(config.contact_stiffness[0])
 
     @property
     def gains(self) -> dict:
@@ -118,8 +129,14 @@ class AdmittanceForceTask(ForceTaskBase):
     def _engaged_b(self, context, sigma, phi):
         push, rate, displacement = self._rate_and_displacement(context, sigma)
         g = self._gains
+        twist = self._twist(context)
+        if self._fz_port is not None:  # the reference's rate and change (class docstring)
+            twist = twist - np.array([self._travel_per_newton * self._reference_rate(context),
+                                      0.0, 0.0])
+            displacement = displacement - np.array(
+                [self._travel_per_newton * self._reference_change(context), 0.0, 0.0])
         return self._kc * admittance_acceleration(
-            push, rate, displacement, self._twist(context), g["mass"], g["damping"], g["p"],
+            push, rate, displacement, twist, g["mass"], g["damping"], g["p"],
             g["d"], g["stiffness"], g["error_scale"])
 
     def _law_update(self, context, sigma, engaged):

@@ -40,8 +40,14 @@ class ForceTaskBase(ProfiledLeafSystem):
     takes the rows back, damping every velocity it finds), and engaged again at the next
     press.
 
-    Input ports: wrench (6, filtered, sensor convention), Jn (6·nv), arm_state (2·nv), and a
-        law's own (`law_inputs`).
+    Fz,ref is the config's constant, or, built with `fz_ref_input`, the input fz_ref
+    (2: Fz,ref and its rate, N and N/s; the dwell planner's force along the path): σ and φ
+    then follow it (φ's backward difference holds the reference's rate, as eqs. 22-25 have
+    it), while the approach, the engagement and the loss of contact keep the constant
+    (the profile starts there).
+
+    Input ports: wrench (6, filtered, sensor convention), Jn (6·nv), arm_state (2·nv), a
+        law's own (`law_inputs`), and fz_ref (2) if built with fz_ref_input.
     Output ports: A (3·nv), b (3), phi (3), sigma (3), engaged (1), acceleration (3: b1/Kc,
         the tool-frame acceleration asked along z, ωx, ωy; m/s², rad/s²). All computed from
         the inputs and the state of the previous tick (no added delay).
@@ -49,8 +55,10 @@ class ForceTaskBase(ProfiledLeafSystem):
     """
 
     def __init__(self, config, num_joints: int, period: float,
-                 law_inputs: Dict[str, int] = None, law_state=None):
-        """config: a SlidingModeForceTaskConfig (Kc, Fz,ref, s, approach, engagement)."""
+                 law_inputs: Dict[str, int] = None, law_state=None,
+                 fz_ref_input: bool = False):
+        """config: a SlidingModeForceTaskConfig (Kc, Fz,ref, s, approach, engagement);
+        fz_ref_input: Fz,ref from the input port fz_ref instead of config.fz_ref."""
         super().__init__()
         if not period > 0:
             raise ValueError(f"the control period must be positive, got {period}")
@@ -68,6 +76,7 @@ class ForceTaskBase(ProfiledLeafSystem):
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * num_joints)
         self._law_ports = {name: self.DeclareVectorInputPort(name, size)
                            for name, size in (law_inputs or {}).items()}
+        self._fz_port = self.DeclareVectorInputPort("fz_ref", 2) if fz_ref_input else None
         x0 = ForceTaskState(np.zeros(len(ForceTaskState._fields)))
         x0.engaged = 1.0 if config.approach_speed == 0 else 0.0
         self._state_index = self.DeclareDiscreteState(np.asarray(x0))
@@ -75,6 +84,8 @@ class ForceTaskBase(ProfiledLeafSystem):
                                  self.DeclareDiscreteState(np.asarray(law_state, dtype=float)))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         tickets_phi = {self.input_port_ticket(self._wrench_port.get_index()), self.xd_ticket()}
+        if self._fz_port is not None:
+            tickets_phi.add(self.input_port_ticket(self._fz_port.get_index()))
         self._constraints = DeclareCachedValue(self, "sigma, phi, engaged",
                                                self._compute_constraints, tickets_phi)
         self._level1_rows = DeclareCachedValue(
@@ -112,6 +123,16 @@ class ForceTaskBase(ProfiledLeafSystem):
         qdot = self._state_port.Eval(context)[self._n:]
         return self._level1_rows(context)[0] @ qdot
 
+    def _reference_rate(self, context) -> float:
+        """dFz,ref/dt (N/s): the input's, 0 with the config's constant."""
+        return 0.0 if self._fz_port is None else float(self._fz_port.Eval(context)[1])
+
+    def _reference_change(self, context) -> float:
+        """Fz,ref − the config's Fz,ref (N): how far the profile has moved the press."""
+        if self._fz_port is None:
+            return 0.0
+        return float(self._fz_port.Eval(context)[0]) - self._config.fz_ref
+
     def _law_state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._law_state_index).get_value()
 
@@ -134,7 +155,8 @@ class ForceTaskBase(ProfiledLeafSystem):
         cfg = self._config
         F = self._wrench_port.Eval(context)
         x = ForceTaskState(context.get_discrete_state(self._state_index).get_value())
-        sigma = np.array([F[2] - cfg.fz_ref, F[3], F[4]])
+        fz_ref = cfg.fz_ref if self._fz_port is None else self._fz_port.Eval(context)[0]
+        sigma = np.array([F[2] - fz_ref, F[3], F[4]])
         sigma_prev = (np.array([x.sigma_prev_z, x.sigma_prev_alpha, x.sigma_prev_beta])
                       if x.have_prev > 0 else sigma)
         phi = sigma + self._kc * (sigma - sigma_prev) / self._period

@@ -60,15 +60,21 @@ class PIForceTask(ForceTaskBase):
     derivative_time_constant; a row whose measured speed reaches max_speed is not
     accelerated further from rest.
 
-    Input ports: wrench, Jn, arm_state (as SlidingModeForceTask; no switching_gain).
+    A varying Fz,ref (fz_ref_input) needs no term of its own: e and ė hold it, and the
+    loop, an integrator in the law's velocity form and one in the contact's force, follows
+    a ramp of the reference without a steady error.
+
+    Input ports: wrench, Jn, arm_state (as SlidingModeForceTask; no switching_gain), and
+        fz_ref (2) with fz_ref_input.
     Output ports: A, b, phi, sigma, engaged, acceleration.
     State: ForceTaskState, then ė_f (3).
     """
 
     def __init__(self, level1, config: PIForceTaskConfig = PIForceTaskConfig(),
-                 num_joints=7, period=0.02):
+                 num_joints=7, period=0.02, fz_ref_input: bool = False):
         """level1: the SlidingModeForceTaskConfig (Kc, Fz,ref, s, approach, engagement)."""
-        super().__init__(level1, num_joints, period, law_state=np.zeros(3))
+        super().__init__(level1, num_joints, period, law_state=np.zeros(3),
+                         fz_ref_input=fz_ref_input)
         self._pi_config = config.validate()
         self._kp, self._ki = config.gains(level1.kc)
         tau = config.derivative_time_constant

@@ -1,5 +1,6 @@
 """ReferencePath: the reference pose p_ref of Level 2: a circle on the plate, a point, or
-a planned tool path (raster, spiral, boundary, waypoints) given as a ReferenceTrajectory."""
+a planned tool path (raster, spiral, boundary, waypoints) given as a ReferenceTrajectory;
+and, along a path with a planned profile (the dwell planner's), the force and the feed."""
 
 import dataclasses
 import math
@@ -7,6 +8,7 @@ from typing import List, Optional
 
 import numpy as np
 
+from drake_polish.core.feed_profile import FeedProfile
 from drake_polish.core.path_timing import SpeedProfile, interpolate_along
 from drake_polish.errors import ConfigError, prefixed, require
 from drake_polish.systems.timing import ProfiledLeafSystem
@@ -145,16 +147,40 @@ class ReferenceTrajectory:
             take (s): core.path_timing.SpeedProfile.
         path_start: the arc length where the path proper starts (m): before it, the
             lead-in from the engagement point (the tool's start) onto the path.
+        profile_s: the arc lengths of a planned profile's knots (m, from 0 to the path's
+            end), or None: the force and the feed are the scenario's constants.
+        force: the press along the path at profile_s (N, > 0: Fz,ref = -force), linear
+            between the knots, or None.
+        feed: the feed along the path at profile_s (m/s), linear between the knots
+            (core.feed_profile.FeedProfile times it), or None: `speed` throughout.
     """
     s: np.ndarray
     xy: np.ndarray
     speed: float
     ramp: float
     path_start: float = 0.0
+    profile_s: Optional[np.ndarray] = None
+    force: Optional[np.ndarray] = None
+    feed: Optional[np.ndarray] = None
 
     @property
-    def profile(self) -> SpeedProfile:
+    def profile(self):
+        """The path's clock: core.path_timing.SpeedProfile, or a FeedProfile with a feed."""
+        if self.feed is not None:
+            cached = self.__dict__.get("_feed_profile")  # built once: it integrates the feed
+            if cached is None:
+                cached = FeedProfile(float(self.s[-1]), self.speed, self.ramp,
+                                     np.asarray(self.profile_s, float),
+                                     np.asarray(self.feed, float))
+                self.__dict__["_feed_profile"] = cached
+            return cached
         return SpeedProfile(float(self.s[-1]), self.speed, self.ramp)
+
+    def press_at(self, tau: float) -> float:
+        """The planned press (N, > 0) tau seconds after engagement (its first value
+        before)."""
+        s = self.profile.arc_length(tau) if tau > 0 else 0.0
+        return float(np.interp(s, self.profile_s, self.force))
 
     def xy_at(self, tau: float) -> np.ndarray:
         """x, y (base frame) tau seconds after engagement."""
@@ -192,8 +218,12 @@ def reference_xy(config: ReferencePathConfig, center, tau: float, start=None) ->
 class ReferencePath(ProfiledLeafSystem):
     """p_ref(t) = [x_ref, y_ref, z0, α0, β0, γ0] with the path clock started at engagement.
 
-    Input port: engaged (1). Output port: pose_ref (6). State: engagement time (NaN: not
-    yet), updated every period.
+    Input port: engaged (1). Output ports: pose_ref (6); with a planned force along the
+    path (trajectory.force), fz_ref (2: Fz,ref in the sensor's convention, N, and its rate,
+    N/s, the backward difference over a period), from the engagement time of the previous
+    update (so that it does not depend on this tick's engagement, which depends on it: at
+    the engagement tick it is the profile's first value, which the planner holds at the
+    scenario's Fz,ref). State: engagement time (NaN: not yet), updated every period.
     """
 
     def __init__(self, config: ReferencePathConfig, start_pose, period: float = 0.02,
@@ -213,6 +243,10 @@ class ReferencePath(ProfiledLeafSystem):
         self._state_index = self.DeclareDiscreteState(np.array([np.nan]))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort("pose_ref", 6, self._calc_pose_ref)
+        self._period = period
+        if self._trajectory is not None and self._trajectory.force is not None:
+            self.DeclareVectorOutputPort("fz_ref", 2, self._calc_fz_ref,
+                                         {self.time_ticket(), self.xd_ticket()})
 
     @property
     def center(self):
@@ -241,6 +275,13 @@ class ReferencePath(ProfiledLeafSystem):
         else:
             xy = reference_xy(self._config, self._center, tau, self._start[:2])
         output.SetFromVector(np.concatenate([xy, self._start[2:]]))
+
+    def _calc_fz_ref(self, context, output):
+        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        tau = -1.0 if np.isnan(t_engaged) else context.get_time() - t_engaged
+        press = self._trajectory.press_at(tau)
+        before = self._trajectory.press_at(tau - self._period)
+        output.SetFromVector([-press, -(press - before) / self._period])
 
     def _update(self, context, discrete_state):
         discrete_state.set_value(self._state_index, [self._engaged_time(context)])

@@ -97,16 +97,22 @@ class SlidingModeForceTask(ForceTaskBase):
     b1 = Kc·[k·(v_app - v_z), -k·ω_x, -k·ω_y] with (v, ω) = Jn·q̇ in the tool frame
     (ForceTaskBase, shared with the baselines).
 
+    A varying Fz,ref (fz_ref_input: ForceTaskBase) needs no term of its own: σ holds it,
+    and φ = σ + Kc·σ̇ its rate, so on the sliding surface the error itself decays as
+    σ + Kc·σ̇ = 0 whatever the reference does.
+
     Input ports: wrench (6, filtered, sensor convention), Jn (6·nv), arm_state (2·nv),
-        switching_gain (3: W̄_i·u⁺).
+        switching_gain (3: W̄_i·u⁺), and fz_ref (2) with fz_ref_input.
     Output ports: A (3·nv), b (3), phi (3), sigma (3), engaged (1), acceleration (3). All
         are computed from the inputs and the state of the previous tick (no added delay).
     State (updated every Ts, the `period`): SlidingModeState (σ_prev, have_prev, engaged,
         the ticks with the contact lost).
     """
 
-    def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, period=0.02):
-        super().__init__(config, num_joints, period, law_inputs={"switching_gain": 3})
+    def __init__(self, config=SlidingModeForceTaskConfig(), num_joints=7, period=0.02,
+                 fz_ref_input: bool = False):
+        super().__init__(config, num_joints, period, law_inputs={"switching_gain": 3},
+                         fz_ref_input=fz_ref_input)
         self._gain_port = self._law_ports["switching_gain"]
 
     def _engaged_b(self, context, sigma, phi):
