@@ -49,7 +49,7 @@ def read_scenario_data(path: Path) -> dict:
 
 # The keys of a scenario that name a file: a relative name is taken from the folder of the
 # file that names it (the scenario's, or a sweep's for its overrides and axes).
-FILE_KEYS = (("station", "part", "file"), ("reference", "file"))
+FILE_KEYS = (("station", "part", "file"), ("reference", "file"), ("process", "target", "map"))
 # ... and keys that name a file only when it ends so (else a shipped name): station.profile.
 NAME_OR_FILE_KEYS = ((("station", "profile"), (".yaml", ".yml")),)
 

@@ -162,6 +162,7 @@ def validate_polishing_scenario(scenario: PolishingScenario):
         require(abs(period / h - round(period / h)) <= 1e-9 and round(period / h) >= 1,
                 "process.sample_period", period,
                 f"is not a whole multiple of the plant step {h} s")
+        _check_dwell(scenario)
     if scenario.reference.planned:
         require(scenario.reference.overhang <= 0.5 * TOOL_FACE_SIDE, "reference.overhang",
                 scenario.reference.overhang, f"m is more than half the tool's face "
@@ -174,6 +175,49 @@ def validate_polishing_scenario(scenario: PolishingScenario):
         ApplySimulatorConfig(scenario.simulator, Simulator(_Nothing()))
     except Exception as e:  # Drake raises RuntimeError naming the bad value.
         raise ConfigError(_first_line(e), key="simulator") from e
+
+
+# The share of the supervisor's force limit a planned press may reach: the force loop's
+# error needs room above it.
+PLAN_FORCE_LIMIT_SHARE = 0.8
+
+
+def _check_dwell(scenario: PolishingScenario):
+    """process.plan's rules against the rest of the scenario: a target to aim at, a planned
+    path to vary along, a lever the tool's motion gives, and bounds that keep the contact
+    and stay inside what the supervisor and the sensor allow."""
+    process, plan = scenario.process, scenario.process.plan
+    if plan is None:
+        return
+    require(process.target is not None, "process.plan", plan.kind,
+            "needs process.target (the removal to plan for: depth_um or map)")
+    require(scenario.reference.planned, "reference.shape", scenario.reference.shape,
+            "is not a planned path: a dwell plan varies the force or the feed along a "
+            "raster, spiral, boundary or waypoints")
+    lever, motion = plan.lever_for(process.tool_motion.kind), process.tool_motion
+    require(lever == "force" or (motion.kind != "none" and motion.rpm > 0), "process.plan.lever",
+            lever, f"needs a pad that slides by its own motion (process.tool_motion.kind "
+            f"{motion.kind}, rpm {motion.rpm:g}): one that only translates removes k_p·p per "
+            f"metre whatever its feed, so the feed is no lever; use lever: force, or a rotary "
+            f"or orbital tool_motion")
+    fz, sup = abs(scenario.controller.level1.fz_ref), scenario.supervisor
+    fmin, fmax = plan.force_bounds(scenario.controller.level1.fz_ref)
+    keep = max(sup.contact_force, scenario.controller.level1.loss_force_fraction * fz)
+    require(fmin > keep, "process.plan.force.min", fmin,
+            f"N must be above {keep:g} N, where the contact counts as lost (the supervisor's "
+            f"contact_force, Level 1's loss_force_fraction · |fz_ref|)")
+    limit = min(sup.force_limit_factor * fz, sup.force_range[2]) if sup.enabled \
+        else sup.force_range[2]
+    require(fmax <= PLAN_FORCE_LIMIT_SHARE * limit, "process.plan.force.max", fmax,
+            f"N must stay within {PLAN_FORCE_LIMIT_SHARE:g} of {limit:g} N, where the "
+            f"supervisor stops the robot (force_limit_factor · |fz_ref|, or the sensor's z "
+            f"range force_range[2]): the force loop's error needs room")
+    require(fmin <= fz <= fmax, "process.plan.force", [fmin, fmax],
+            f"must hold |controller.level1.fz_ref| = {fz:g} N, where the tool engages")
+    vmin, vmax = plan.speed_bounds(scenario.reference.speed)
+    require(vmin <= scenario.reference.speed <= vmax, "process.plan.speed", [vmin, vmax],
+            f"must hold reference.speed = {scenario.reference.speed:g} m/s, where the path "
+            f"starts and ends")
 
 
 def removal_sample_period(scenario: PolishingScenario) -> float:
@@ -224,11 +268,14 @@ class PreparedScenario:
         scenario: the scenario.
         station: the prepared station (joint angles at t = 0, the part's model file).
         path: a planned reference path (drake_polish.toolpath.plan.PlannedPath), None for
-            a circle or a point.
+            a circle or a point; timed at the dwell plan's feed where it has one.
+        dwell: the dwell plan along the path (drake_polish.scenario.dwell_plan.DwellPlan:
+            process.plan's profile of force and feed), None without one.
     """
     scenario: PolishingScenario
     station: PreparedStation
     path: Optional[PlannedPath] = None
+    dwell: Optional[object] = None
 
     @property
     def q_initial(self) -> List[float]:
@@ -238,16 +285,27 @@ class PreparedScenario:
         """The controller the scenario runs (its reference starts at the tool pose at
         q_initial)."""
         scenario = self.scenario
+        trajectory = None if self.path is None else self.path.trajectory()
+        if self.dwell is not None:
+            trajectory = self.dwell.apply(trajectory)
         return scenario.controller_section().controller_config(
-            self.q_initial, scenario.station.plant.time_step,
-            None if self.path is None else self.path.trajectory())
+            self.q_initial, scenario.station.plant.time_step, trajectory)
+
+    def with_dwell(self, dwell) -> "PreparedScenario":
+        """This scenario along another dwell plan (the path timed at its feed)."""
+        path = self.path
+        if dwell is not None and dwell.lever != "force":
+            path = dataclasses.replace(path, profile=dwell.apply(path.trajectory()).profile)
+        return dataclasses.replace(self, path=path, dwell=dwell)
 
 
 def prepare_polishing_scenario(scenario: PolishingScenario,
                                source: str = "") -> PreparedScenario:
     """Generates the part, solves a computed start, checks the start and plans a planned
     reference path (ScenarioError naming the file, the key and the value). May write the
-    part's mesh into the cache."""
+    part's mesh into the cache. With process.plan, solves the dwell plan along the path
+    (scenario.dwell_plan: the model's, before any simulation)."""
+    dwell = None
     try:
         with prefixed("station"):
             station = prepare_station(scenario.station,
@@ -255,13 +313,16 @@ def prepare_polishing_scenario(scenario: PolishingScenario,
         path = None
         if scenario.reference.planned:
             station, path = _plan(scenario, station)
+        if scenario.process is not None and scenario.process.plan is not None:
+            from drake_polish.scenario.dwell_plan import plan_dwell
+            dwell = plan_dwell(scenario, path, station.surface)
     except ConfigError as error:
         raise ScenarioError(error.reason, file=source, key=error.key,
                             value=error.value) from error
     except OSError as error:  # the part cache cannot be written
         raise ScenarioError(f"cannot prepare the part: {error}", file=source,
                             key="station.part") from error
-    return PreparedScenario(scenario, station, path)
+    return PreparedScenario(scenario, station, path).with_dwell(dwell)
 
 
 def _plan(scenario: PolishingScenario, station: PreparedStation):

@@ -36,6 +36,7 @@ from pydrake.systems.framework import EventStatus
 from drake_polish.cell import TOOL_FACE_SIDE
 from drake_polish.core.preston import (TOOL_MOTIONS, deposit, face_lattice, pad_velocity,
                                        patch_samples)
+from drake_polish.systems.dwell_config import DwellPlanConfig, TargetConfig
 from drake_polish.errors import ConfigError, prefixed, require
 from drake_polish.systems.timing import ProfiledLeafSystem
 
@@ -84,12 +85,18 @@ class ProcessConfig:
             whole multiple of the plant step; None = the control period (the convergence
             check in docs/removal.md chose it).
         tool_motion: the pad's own motion (ToolMotionConfig).
+        target: the removal wanted over the region (TargetConfig), which the run's
+            figures are compared with; None: none.
+        plan: a profile along the path solved to give the target (DwellPlanConfig); None:
+            the scenario's constant force and feed.
     """
     preston_coefficient: float = 1.362e-9
     grid: float = 0.002
     region_margin: Optional[float] = None
     sample_period: Optional[float] = None
     tool_motion: ToolMotionConfig = dataclasses.field(default_factory=ToolMotionConfig)
+    target: Optional[TargetConfig] = None
+    plan: Optional[DwellPlanConfig] = None
 
     def validate(self, tool_side: float = TOOL_FACE_SIDE):
         require(0 <= self.preston_coefficient < math.inf, "preston_coefficient",
@@ -105,6 +112,10 @@ class ProcessConfig:
                     "must be a finite number > 0 s")
         with prefixed("tool_motion"):
             self.tool_motion.validate()
+        for name in ("target", "plan"):
+            if getattr(self, name) is not None:
+                with prefixed(name):
+                    getattr(self, name).validate()
         return self
 
 
