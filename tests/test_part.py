@@ -133,8 +133,15 @@ def test_a_mesh_surfaces_lookup_finds_the_triangle_a_search_of_all_finds():
     (dict(shape="cylinder", axial_resolution=0.0), "axial_resolution"),
     (dict(shape="cylinder", axial_resolution=0.5), "axial_resolution"),
     (dict(shape="mesh"), "file: shape mesh needs a file"),
-    (dict(shape="mesh", file="part.step"), "must be a .vtk, .obj, .stl or .ply"),
+    (dict(shape="mesh", file="part.dwg"), "must be a .vtk, .obj, .stl, .ply, .step or .stp"),
     (dict(shape="mesh", file="/nonexistent/part.obj"), "no such file"),
+    (dict(shape="cylinder", resolution="fine"), "resolution: 'fine' must be a number"),
+    (dict(shape="cylinder", resolution="file"), "keeps a mesh file's own triangles"),
+    (dict(shape="mesh", file="part.step", resolution="file"), "a .step has none"),
+    (dict(shape="cylinder", tolerance=0.0), "tolerance: 0.0 must be a finite number > 0"),
+    (dict(shape="cylinder", faces=[1]), "faces: \\[1\\] names a .step file's faces"),
+    (dict(shape="mesh", file="part.obj", faces=[2]), "a mesh file has none"),
+    (dict(shape="mesh", file="part.step", faces=[0, 2]), "distinct face numbers >= 1"),
 ])
 def test_a_part_that_cannot_be_made_is_refused(changes, words):
     with pytest.raises(ValueError, match=words):
@@ -255,6 +262,9 @@ def test_the_default_grid_keeps_facets_within_radius_over_25():
         pytest.approx(0.016)
     assert PartConfig(shape="sphere", radius=5.0).grid_resolution() == 0.024  # the cap
     assert PartConfig(shape="sphere", radius=5.0, resolution=0.01).grid_resolution() == 0.01
+    # "auto" is the rule, as None is.
+    assert PartConfig(shape="cylinder", radius=0.5, resolution="auto").grid_resolution() == \
+        pytest.approx(0.020)
 
 
 def test_a_cylinders_grid_is_coarse_only_along_its_straight_axis():
@@ -282,6 +292,8 @@ def test_a_grid_coarser_than_the_study_supports_is_warned_about():
     _, warnings = polishing_scenario_from_data(data, "coarse.yaml")
     assert any("station.part.resolution 0.016 m is coarser" in w for w in warnings)
     data["station"]["part"]["resolution"] = 0.012
+    assert not any("station.part" in w for w in polishing_scenario_from_data(data, "")[1])
+    data["station"]["part"]["resolution"] = "auto"
     assert not any("station.part" in w for w in polishing_scenario_from_data(data, "")[1])
 
 
