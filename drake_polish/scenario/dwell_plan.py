@@ -69,6 +69,22 @@ def map_grid(scenario, surface) -> RemovalGrid:
     return removal_grid(bounds, scenario.process.grid, surface)
 
 
+def plan_region(process, path, surface, x_m, y_m) -> np.ndarray:
+    """The cells the removal's figures are taken over ([ny, nx] bool), as a run's removal
+    map has them (drake_polish.runs.removal_report.region_of): process.region_margin from
+    the part's edge, else the planned path's target region."""
+    from drake_polish.toolpath.plan import in_target
+    from drake_polish.toolpath.planners import margin_bounds
+    X, Y = np.meshgrid(x_m, y_m)
+    if process.region_margin is not None:
+        from drake_polish.toolpath.geometry import FlatSurface
+        cell = float(x_m[1] - x_m[0]) if len(x_m) > 1 else 0.0
+        surface = surface or FlatSurface(0.5 * len(x_m) * cell)
+        x0, x1, y0, y1 = margin_bounds(surface, process.region_margin)
+        return (X >= x0) & (X <= x1) & (Y >= y0) & (Y <= y1)
+    return in_target(path, X, Y, TOOL_FACE_SIDE)
+
+
 def read_target_map(path: str, x_m: np.ndarray, y_m: np.ndarray, region: np.ndarray,
                     key: str = "process.target.map") -> np.ndarray:
     """A depth map file (TargetConfig.map) on the grid's cells (m, [ny, nx]): linear
@@ -153,9 +169,7 @@ def plan_dwell(scenario, path, surface, correction: Optional[np.ndarray] = None,
     grid = map_grid(scenario, surface)
     x_m, y_m = grid.x_m, grid.y_m
     if region is None:
-        from drake_polish.runs.removal_report import region_of
-        X, Y = np.meshgrid(x_m, y_m)
-        region = region_of(process, grid, path, surface)(X, Y)
+        region = plan_region(process, path, surface, x_m, y_m)
     lever = plan.lever_for(process.tool_motion.kind)
     force0, speed0 = abs(scenario.controller.level1.fz_ref), scenario.reference.speed
     knots = dwell.knots_along(float(path.s[-1]), plan.knot_spacing)
@@ -227,5 +241,5 @@ def plan_rates(plan: DwellPlan) -> dict:
             "accel_max_m_s2": float(np.max(np.abs(np.diff(plan.feed)) / ds * v))}
 
 
-__all__ = ["DwellPlan", "map_grid", "plan_dwell", "plan_figures", "plan_rates",
+__all__ = ["DwellPlan", "map_grid", "plan_dwell", "plan_region", "plan_figures", "plan_rates",
            "read_target_map", "target_depth"]
