@@ -2,6 +2,7 @@
 
 import math
 import os
+import sys
 from pathlib import Path
 
 from drake_polish.cli.parser import check_duration, examples
@@ -191,8 +192,16 @@ def main(args) -> int:
     if args.meshcat or args.graphviz:
         jobs = 1  # one live viewer at a time; the graph is of the diagram in this process
     from drake_polish.cli.parser import terminate_as_interrupt
+    from drake_polish.runs.dwell import has_plan, run_dwell
+    # A scenario with a dwell plan runs its closed loop here, one iteration after another.
+    planned = [i for i, scenario in enumerate(loaded) if has_plan(scenario)]
+    plain = [i for i in range(len(paths)) if i not in planned]
     with terminate_as_interrupt():
-        results = run_batch(paths, loaded, targets, options, jobs)
+        results = run_batch([paths[i] for i in plain], [loaded[i] for i in plain],
+                            [targets[i] for i in plain], options, jobs)
+        for i in planned:
+            print(f"{paths[i]} -> {targets[i]} (a dwell plan in closed loop)", file=sys.stderr)
+            results[paths[i].stem] = (run_dwell(loaded[i], targets[i], options), targets[i])
     _report_stopped(results)
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")

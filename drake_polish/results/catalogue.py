@@ -172,9 +172,30 @@ REMOVAL_METRICS = [
     _m("removal.contact_time_s", "time removing", "s", "{:.1f}"),
 ]
 
+# A dwell plan's closed loop (runs.dwell: its metrics.json's `removal` against the target,
+# and plan.md's columns).
+DWELL_METRICS = [
+    _m("removal.residual_rms_um", "removal residual RMS", "µm", "{:.3g}", "low",
+       note="simulated less target over the region, its mean taken off"),
+    _m("removal.residual_pv_um", "removal residual peak to valley", "µm", "{:.3g}", "low",
+       note="simulated less target over the region"),
+    _m("removal.target_mean_um", "target mean depth", "µm", "{:.3g}",
+       note="over the region, the uniform layer the plan adds included"),
+    _m("removal.mean_error_pct", "mean depth error", "%", "{:+.1f}",
+       note="the region's mean depth against the target's"),
+    _m("plan.force_rms_N", "planned press RMS", "N", "{:.2f}",
+       note="the planned press along the path"),
+    _m("plan.force_error_rms_N", "press RMS error against the plan", "N", "{:.2f}", "low",
+       note="the sensor's press less the planned one along the path"),
+    _m("plan.predicted_residual_rms_um", "predicted residual RMS", "µm", "{:.3g}", "low",
+       note="the model's map less the target it was planned for"),
+]
+
 CATALOGUE: Dict[str, Metric] = {
-    m.key: m for m in WINDOW_METRICS + RUN_METRICS + PATH_METRICS + REMOVAL_METRICS}
-assert len(CATALOGUE) == len(WINDOW_METRICS + RUN_METRICS + PATH_METRICS + REMOVAL_METRICS)
+    m.key: m for m in WINDOW_METRICS + RUN_METRICS + PATH_METRICS + REMOVAL_METRICS
+    + DWELL_METRICS}
+assert len(CATALOGUE) == len(WINDOW_METRICS + RUN_METRICS + PATH_METRICS + REMOVAL_METRICS
+                             + DWELL_METRICS)
 
 # The key families, as tune files and runs.csv name them.
 WINDOW_KEYS: Tuple[str, ...] = tuple(m.key for m in WINDOW_METRICS)

@@ -26,6 +26,10 @@ RUN_ENTRIES = {"metrics.json", "log.npz", "plots", "recording.html", "diagram.do
                "run.json", "index.html", "removal.npz", "bridge.json", "path.json",
                "scenario.yaml",
                ".split"}  # a split run's raw logs, kept if its folder could not be written
+# A dwell plan's closed loop (runs.dwell) writes these beside a run's, and a run folder
+# per iteration.
+DWELL_ENTRIES = {"plan.md", "dwell.npz"}
+DWELL_ITERATION = re.compile(r"^iter_\d+$")
 SWEEP_ENTRIES = {"sweep.yaml", "runs.csv", "runs.csv.tmp", "summary.md", "map.md", "plots",
                  "runs", "index.html"}
 
@@ -64,6 +68,8 @@ def is_run_folder(path: Path) -> bool:
     if not ((path / "metrics.json").is_file() or (path / "path.json").is_file()):
         return False
     return all(entry.name in RUN_ENTRIES or TEMPORARY.match(entry.name)
+               or (entry.name in DWELL_ENTRIES and (path / "plan.md").is_file())
+               or (DWELL_ITERATION.match(entry.name) and is_run_folder(entry))
                for entry in path.iterdir())
 
 

@@ -7,6 +7,8 @@
     worker          what a Dask worker runs for one run (plain data in, files out)
     path_report     a planned path's run in numbers and in a figure
     removal_report  what the surface got: the removal map, its metrics and figures
+    dwell           a scenario's dwell plan (process.plan) in closed loop: plan, simulate,
+                    measure, correct, every iteration's run folder kept
     tif             `drake-polish tif`: the tool's footprint from a simulated stroke (and
                     spot), the flattest spacing of parallel passes
 

@@ -7,6 +7,8 @@
                      (html, markdown)
     page_assets      the pages' CSS and JavaScript
     tif_plot         `drake-polish tif`'s figure: footprint, profile, ripple against spacing
+    dwell_plots      a dwell plan's figures: the press along the path, planned and achieved;
+                     target, predicted, simulated and residual maps
 
 Every metric is named, with its unit and format, by drake_polish.results.catalogue.
 Builds on drake_polish.results; imports nothing that runs a simulation.
