@@ -5,7 +5,7 @@ The model is the removal map's own grid (the part's footprint at process.grid), 
 region its figures are taken over, the tool's face (43 mm square, turned by the path's
 yaw) of uniform pressure, the path's points at half a cell, the profile's knots every
 knot_spacing, and Preston's k_p. The closed loop (drake_polish.runs.dwell) hands back
-each simulated map: the next plan aims at the target less the model's error there.
+what the simulated maps missed: the next plan aims at the target less it.
 """
 
 import dataclasses
@@ -161,8 +161,9 @@ def plan_dwell(scenario, path, surface, correction: Optional[np.ndarray] = None,
                region: Optional[np.ndarray] = None) -> DwellPlan:
     """The profile along `path` (a PlannedPath) for scenario.process.target.
 
-    correction (m, [ny, nx]): the model's error to aim off by (the last simulated map less
-    its prediction, times the plan's gain): the plan solves for target − correction.
+    correction (m, [ny, nx]): what to aim off by (runs.dwell: the residuals of the
+    iterations so far, simulated less target, times the plan's gain, summed): the plan
+    solves for target − correction.
     region: the cells to match over (default: the removal's region, as the run's figures).
     """
     process, plan = scenario.process, scenario.process.plan

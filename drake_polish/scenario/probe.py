@@ -26,16 +26,26 @@ _CHOICES = (re.compile(r"\(choose (?:one of )?([^)]*)\)"),
             re.compile(r"is not one of ([\w, ]+?)(?: \(|$)"))
 
 
-def _base(kind: str):
+# The keys asked on a base of their own: process.plan is valid only along a planned path
+# (a raster), which the circle's keys are not asked along.
+PLANNED_KEYS = "process.plan."
+
+
+def _base(kind: str, planned: bool = False):
     """(a valid scenario of `kind` with one item in each list of sections and every
-    optional section set, its validator)."""
+    optional section set, its validator); planned: a raster with a dwell plan."""
     if kind == "polishing":
         from drake_polish.scenario.polishing import (PhaseConfig, PolishingScenario,
                                                      validate_polishing_scenario)
+        from drake_polish.systems.dwell_config import DwellPlanConfig, TargetConfig
         from drake_polish.systems.removal import ProcessConfig
         from drake_polish.systems.sensor_faults import TimeWindow
-        scenario = PolishingScenario(process=ProcessConfig(), phases=[PhaseConfig("a")])
+        process = ProcessConfig(target=TargetConfig(depth_um=1.0),
+                                plan=DwellPlanConfig() if planned else None)
+        scenario = PolishingScenario(process=process, phases=[PhaseConfig("a")])
         scenario.faults.dropouts = [TimeWindow(1.0, 2.0)]
+        if planned:
+            scenario.reference.shape = "raster"
         return scenario, validate_polishing_scenario
     from drake_polish.dc_motor.study import DcMotorScenario, MotorGainLawConfig, SteadyWindow
     from drake_polish.systems.dc_motor import ScheduleSegment
@@ -101,8 +111,8 @@ def _reason(error: ConfigError) -> str:
 class _Prober:
     """Asks the checks of one valid scenario, one changed key at a time."""
 
-    def __init__(self, kind: str, keys):
-        self.scenario, self.validate = _base(kind)
+    def __init__(self, kind: str, keys, planned: bool = False):
+        self.scenario, self.validate = _base(kind, planned)
         # Every refusal below is a probed value's only if the scenario asked is valid.
         self.validate(self.scenario)
         self.keys = [k.key for k in keys]
@@ -257,7 +267,12 @@ def _choices(reason: str) -> str:
 def probe_ranges(kind: str, keys) -> Dict[str, str]:
     """{key: its range in the checks' words} for the KeyDocs `keys` of a `kind` scenario
     (keys the checks never refuse are left out)."""
-    return _Prober(kind, keys).run()
+    keys = list(keys)
+    planned = [k for k in keys if k.key.startswith(PLANNED_KEYS)]
+    ranges = _Prober(kind, [k for k in keys if k not in planned]).run()
+    if planned and kind == "polishing":
+        ranges.update(_Prober(kind, planned, planned=True).run())
+    return ranges
 
 
 __all__ = ["probe_ranges"]

@@ -80,8 +80,8 @@ class DwellPlanConfig:
             "feed" (the feed, at the scenario's force: only with a rotary or orbital
             process.tool_motion, whose own motion slides the pad) or "both"; None: force
             for a pad that only translates, feed for a rotary or orbital one.
-        iterations (-): how many plans `drake-polish dwell` simulates, each corrected from
-            the removal the previous one left (`run` simulates the first alone).
+        iterations (-): how many plans `drake-polish run` simulates, each corrected from
+            the removal the previous ones left (each iteration's run folder kept).
         force: the press's bounds and rate (ForceBoundsConfig).
         speed: the feed's bounds (SpeedBoundsConfig).
         accel_max (m/s²): the feed's largest change along the path, v·dv/ds.
@@ -89,8 +89,8 @@ class DwellPlanConfig:
             over the knots, relative to the removal's own weight); raised where the rates
             need it.
         knot_spacing (m): the profile's knots along the path, linear between them.
-        gain (-): the share of the last iteration's model error (simulated less predicted)
-            the next plan corrects for.
+        gain (-): the share of the last iteration's residual (simulated less target,
+            over the region) added to what the next plan aims off by.
     """
     kind: str = "dwell"
     lever: Optional[str] = None
