@@ -47,9 +47,9 @@ def _stand_in_plant(calls):
 
 
 def test_the_closed_loop_corrects_a_plant_the_model_does_not_know(tmp_path, monkeypatch):
-    """Iteration 0 removes 15 % short and tilted; the correction (target + target − the
-    simulated, planned again) brings the residual and the mean's error down, and every
-    iteration is kept in its own folder beside the parent's table and figures."""
+    """Iteration 0 removes 15 % short and tilted; the correction (the model's error,
+    simulated less predicted, aimed off by) brings the residual and the mean's error down,
+    and every iteration is kept in its own folder beside the parent's table and figures."""
     calls = []
     monkeypatch.setattr(loop, "run_scenario", _stand_in_plant(calls))
     out = tmp_path / "run"

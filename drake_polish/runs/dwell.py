@@ -10,13 +10,15 @@ correct, for process.plan.iterations iterations, every one kept.
     DIR/plots/dwell_force.png  the press along the path, planned and achieved
     DIR/plots/dwell_maps.png   target, predicted, simulated and residual maps
 
-The correction is integral: iteration k + 1 plans for the target less c_{k+1}, with
-c_{k+1} = c_k + gain · (simulated_k − target_k) over the region (its mean taken off for a
-map, whose uniform layer the plan chooses freely), so that a model that removes a steady
-share too much or too little, or a footprint that differs from the model's, is aimed off
-by what the simulation showed. The chosen iteration is the one with the least residual
-(the RMS of simulated − target over the region, and for a uniform depth the mean's error
-as well).
+The correction is the model's error: iteration k + 1 plans for the target less
+c_{k+1} = gain · (simulated_k − predicted_k) over the region (its mean taken off for a map,
+whose uniform layer the plan chooses freely), so that what the simulation removes beside
+the model (a press followed with a lag, a pressure field that is not the model's uniform
+one) is aimed off. It is not summed over the iterations: a residual the press along the
+path cannot change (a line along a pass) would grow in a sum from one iteration to the
+next and drive the plan to its bounds; the model's error stays its own size. The chosen
+iteration is the one with the least residual (the RMS of simulated − target over the
+region, and for a uniform depth the mean's error as well).
 """
 
 import dataclasses
@@ -99,13 +101,14 @@ def score(row: dict, uniform: bool) -> float:
     return math.hypot(rms, mean_error)
 
 
-def next_correction(correction: np.ndarray, plan: DwellPlan, depth: np.ndarray,
-                    gain: float, uniform: bool) -> np.ndarray:
-    """c_{k+1} = c_k + gain · (simulated − target) over the region (the module docstring)."""
-    residual = np.where(plan.region, depth - plan.target, 0.0)
+def next_correction(plan: DwellPlan, depth: np.ndarray, gain: float,
+                    uniform: bool) -> np.ndarray:
+    """c_{k+1} = gain · (simulated_k − predicted_k) over the region (the module
+    docstring)."""
+    error = np.where(plan.region, depth - plan.predicted, 0.0)
     if not uniform:
-        residual[plan.region] -= residual[plan.region].mean()
-    return correction + gain * residual
+        error[plan.region] -= error[plan.region].mean()
+    return gain * error
 
 
 def plan_table(rows: List[dict], best: int) -> str:
@@ -176,7 +179,7 @@ def run_dwell(loaded: LoadedScenario, out_dir: Path,
             _write(tmp, metrics, rows, plans, depths, corrections)
             if rows[-1]["status"] != "completed":
                 break
-            correction = next_correction(correction, plan, depth, plan_config.gain, uniform)
+            correction = next_correction(plan, depth, plan_config.gain, uniform)
         if not plans:
             metrics = {"scenario": scenario.name, "status": rows[-1]["status"]
                        if rows else "failed", "iterations": rows}

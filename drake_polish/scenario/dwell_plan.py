@@ -161,9 +161,9 @@ def plan_dwell(scenario, path, surface, correction: Optional[np.ndarray] = None,
                region: Optional[np.ndarray] = None) -> DwellPlan:
     """The profile along `path` (a PlannedPath) for scenario.process.target.
 
-    correction (m, [ny, nx]): what to aim off by (runs.dwell: the residuals of the
-    iterations so far, simulated less target, times the plan's gain, summed): the plan
-    solves for target − correction.
+    correction (m, [ny, nx]): what to aim off by (runs.dwell: the last iteration's model
+    error, simulated less predicted, times the plan's gain): the plan solves for
+    target − correction.
     region: the cells to match over (default: the removal's region, as the run's figures).
     """
     process, plan = scenario.process, scenario.process.plan

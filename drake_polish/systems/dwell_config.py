@@ -89,8 +89,8 @@ class DwellPlanConfig:
             over the knots, relative to the removal's own weight); raised where the rates
             need it.
         knot_spacing (m): the profile's knots along the path, linear between them.
-        gain (-): the share of the last iteration's residual (simulated less target,
-            over the region) added to what the next plan aims off by.
+        gain (-): the share of the last iteration's model error (simulated less
+            predicted, over the region) the next plan aims off by.
     """
     kind: str = "dwell"
     lever: Optional[str] = None
