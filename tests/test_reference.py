@@ -178,3 +178,44 @@ def test_the_lead_in_defaults_to_outside_for_every_shape():
     assert ReferencePathConfig().lead_in == LeadInConfig(kind="outside", time=2.0)
     assert ReferencePathConfig(shape="raster").validate().lead_in.kind == "outside"
     ReferencePathConfig(lead_in=LeadInConfig(kind="center")).validate()
+
+
+def _profiled(force=None, feed=None):
+    """A raster's reference along a straight 0.2 m path with a planned profile."""
+    from drake_polish.systems.reference import ReferenceTrajectory
+    s = np.array([0.0, 0.2])
+    trajectory = ReferenceTrajectory(s, np.array([[0.6, 0.1], [0.8, 0.1]]), 0.02, 2.0,
+                                     profile_s=np.array([0.0, 0.1, 0.2]),
+                                     force=None if force is None else np.asarray(force, float),
+                                     feed=None if feed is None else np.asarray(feed, float))
+    config = dataclasses.replace(ReferencePathConfig(), shape="raster")
+    system = ReferencePath(config, START, period=0.02, trajectory=trajectory)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("engaged").FixValue(context, [0.0])
+    return system, context, trajectory
+
+
+def test_a_planned_press_is_an_output_only_where_one_is_planned():
+    system, _, _ = _profiled()
+    assert not system.HasOutputPort("fz_ref")
+    system, context, trajectory = _profiled(force=[15.0, 25.0, 15.0])
+    fz = system.GetOutputPort("fz_ref")
+    context.SetTime(0.1)
+    assert fz.Eval(context)[0] == pytest.approx(-15.0)  # before engagement: the first
+    engage(system, context, 0.2)
+    tau = 4.0  # past the ramp, s about 0.06 m: the press rising toward its peak
+    context.SetTime(0.2 + tau)
+    s = trajectory.profile.arc_length(tau)
+    expected = np.interp(s, [0.0, 0.1, 0.2], [15.0, 25.0, 15.0])
+    value, rate = fz.Eval(context)
+    assert value == pytest.approx(-expected)
+    # Its rate: the backward difference over a period, in the sensor's sign.
+    assert rate == pytest.approx(-(expected - trajectory.press_at(tau - 0.02)) / 0.02)
+    assert rate < 0  # the press rises here: Fz,ref falls
+
+
+def test_a_planned_feed_retimes_the_path_and_keeps_its_length():
+    _, _, plain = _profiled()
+    _, _, slow = _profiled(feed=[0.02, 0.01, 0.02])
+    assert slow.profile.arc_length(1e6) == pytest.approx(0.2)
+    assert slow.profile.arc_length(8.0) < plain.profile.arc_length(8.0)
