@@ -16,6 +16,9 @@
     preston          removal by Preston's law on a grid
     tif              a pass's profile and the spacing of parallel passes that sums it flat
     path_timing      a path's speed profile
+    feed_profile     a path's clock at a feed that varies along it
+    dwell            dwell planning: the removal a profile along a path leaves, and
+                     the bounded, smooth, rate-limited profile that matches a target
     vec3             small 3-vector helpers
 
 Each function names the equation it implements. Units are SI throughout.

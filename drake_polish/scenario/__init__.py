@@ -3,6 +3,8 @@
     polishing   PolishingScenario (its schema, embedding the controller section of
                 drake_polish.config_io.controller_section), its rules, prepare (the part,
                 the start, a planned path)
+    dwell_plan  process.plan solved along the planned path: the profile of force and
+                feed whose predicted removal matches process.target
     files       a file of any kind (polishing, dc_motor) read, typed, checked:
                 load_scenario, scenario_from_data, prepare_scenario, LoadedScenario
     reference   docs/scenario_reference.md, generated from the config dataclasses

@@ -9,7 +9,8 @@ runs only the controller loads only the controller's systems):
                        task_priority_solver, velocity_integrator, supervisor, timing
     the simulator's    ft_sensor (and the sensor's stream), joint_friction (Coulomb
                        friction with stiction in the joints), plate_support (a package),
-                       ground_truth, removal (Preston's law over the contact), dc_motor,
+                       ground_truth, removal (Preston's law over the contact; its
+                       target and dwell plan's keys in dwell_config), dc_motor,
                        motor_velocity_smc (Section 5's motor and its controller)
     shared             caching (DeclareCachedValue: a Python value computed once per
                        change of its prerequisites)
