@@ -111,3 +111,23 @@ def test_the_shipped_figure_plan_reads_its_map_and_adds_a_layer():
     figures = plan_figures(plan)
     assert plan.piston >= 0.0
     assert figures["predicted_residual_rms_um"] < 0.5 * figures["predicted_target_form_rms_um"]
+
+
+@pytest.mark.parametrize("lever", ["feed", "both"])
+def test_a_rotary_pads_feed_plan_holds_its_bounds_and_rates(lever):
+    """With a pad that slides by its own motion the feed is a lever: the plan's feed stays
+    within process.plan.speed's bounds, its v·dv/ds within accel_max, the press's rate
+    within rate_max (at the planned feed), the ends at reference.speed."""
+    data = _data(tool_motion={"kind": "rotary", "rpm": 600},
+                 plan=dict(_data()["process"]["plan"], lever=lever))
+    loaded = prepare_scenario(scenario_from_data(data, str(SHIPPED / "x.yaml")))
+    plan, config = loaded.prepared.dwell, loaded.scenario.process.plan
+    speed = loaded.scenario.reference.speed
+    vmin, vmax = config.speed_bounds(speed)
+    assert plan.feed.min() >= vmin * (1 - 1e-9) and plan.feed.max() <= vmax * (1 + 1e-9)
+    rates = plan_rates(plan)
+    assert rates["accel_max_m_s2"] <= config.accel_max * 1.01
+    assert rates["force_rate_max_N_s"] <= config.force.rate_max * (1 + 1e-6)
+    assert plan.feed[0] == pytest.approx(speed) and plan.feed[-1] == pytest.approx(speed)
+    # The path is timed at the planned feed.
+    assert loaded.prepared.controller_config().trajectory.feed is not None

@@ -214,7 +214,10 @@ def _split(lever, u, force0, speed0, force_bounds, speed_bounds, plan, step):
                                   (1.0 / speed_bounds[1], 1.0 / speed_bounds[0]))
     ends = (0, len(u) - 1)
     force[list(ends)], tau[list(ends)] = force0, 1.0 / speed0
-    force = dwell.limit_slope(force, plan.force.rate_max * step / speed0, *force_bounds, ends)
+    # dF/dt = dF/ds · v: held at the fastest feed the plan may take (the feed is not
+    # known until the dwell is split).
+    force = dwell.limit_slope(force, plan.force.rate_max * step / speed_bounds[1],
+                              *force_bounds, ends)
     tau_lo, tau_hi = 1.0 / speed_bounds[1], 1.0 / speed_bounds[0]
     for _ in range(20):
         tau = dwell.limit_slope(tau, plan.accel_max * step * np.minimum(tau[:-1], tau[1:]) ** 3,
