@@ -125,3 +125,27 @@ def test_one_short_closed_loop_iteration_lowers_the_residual(tmp_path):
     assert [r["status"] for r in rows] == ["completed", "completed"]
     assert loop.score(rows[1], True) < loop.score(rows[0], True)
     assert is_run_folder(out / "iter_0") and is_run_folder(out / "iter_1")
+
+
+def test_a_split_run_of_a_dwell_plan_is_refused_in_one_line(tmp_path, capsys):
+    from drake_polish import cli
+    from drake_polish.errors import EXIT_BAD_INPUT
+    out = tmp_path / "x"
+    assert cli.main(["run", "dwell_uniform_flat", "--split", "--out", str(out)]) \
+        == EXIT_BAD_INPUT
+    error = capsys.readouterr().err.strip()
+    assert "--split" in error and "process.plan" in error and "\n" not in error
+    assert not out.exists()
+
+
+def test_run_hands_a_scenario_with_a_plan_to_the_loop(tmp_path, monkeypatch):
+    """`drake-polish run` sends a scenario with process.plan to runs.dwell (its status the
+    exit status), and one without to the ordinary run."""
+    from drake_polish import cli
+    from drake_polish.errors import EXIT_STOPPED
+    seen = []
+    monkeypatch.setattr(loop, "run_dwell", lambda loaded, target, options: (
+        seen.append((loaded.scenario.name, target)) or {"status": "aborted"}))
+    code = cli.main(["run", "dwell_uniform_flat", "--no-recording", "--out",
+                     str(tmp_path / "d")])
+    assert code == EXIT_STOPPED and seen == [("dwell_uniform_flat", tmp_path / "d")]

@@ -142,9 +142,27 @@ def _report_stopped(results):
                   f"{metrics.get('reason') or status} ({target})", file=sys.stderr)
 
 
+def _refuse_split_plan(args):
+    """A dwell plan's loop measures each iteration's removal map, which a split run does
+    not write: refused in one line (a scenario that cannot be read is the split's to say)."""
+    if len(args.scenarios) != 1:
+        return
+    from drake_polish.config_io import read_scenario_data, resolve_shipped
+    try:
+        path = resolve_shipped(args.scenarios[0], "scenario")
+        process = read_scenario_data(path).get("process") or {}
+    except Exception:  # noqa: BLE001 -- the split run reports it in its own words
+        return
+    if isinstance(process, dict) and process.get("plan") is not None:
+        raise UsageError("a split run writes no removal map, which a dwell plan's loop "
+                         "(process.plan) measures: run it without --split", file=path,
+                         key="--split")
+
+
 def main(args) -> int:
     check_flags(args, args.parser)
     if args.split:
+        _refuse_split_plan(args)
         from drake_polish.bridge.split import cmd_run_split
         return cmd_run_split(args)
     from drake_polish.results.folders import check_file_target, check_target, run_targets
