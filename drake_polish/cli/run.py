@@ -2,6 +2,7 @@
 
 import math
 import os
+import sys
 from pathlib import Path
 
 from drake_polish.cli.parser import check_duration, examples
@@ -141,9 +142,27 @@ def _report_stopped(results):
                   f"{metrics.get('reason') or status} ({target})", file=sys.stderr)
 
 
+def _refuse_split_plan(args):
+    """A dwell plan's loop measures each iteration's removal map, which a split run does
+    not write: refused in one line (a scenario that cannot be read is the split's to say)."""
+    if len(args.scenarios) != 1:
+        return
+    from drake_polish.config_io import read_scenario_data, resolve_shipped
+    try:
+        path = resolve_shipped(args.scenarios[0], "scenario")
+        process = read_scenario_data(path).get("process") or {}
+    except Exception:  # noqa: BLE001 -- the split run reports it in its own words
+        return
+    if isinstance(process, dict) and process.get("plan") is not None:
+        raise UsageError("a split run writes no removal map, which a dwell plan's loop "
+                         "(process.plan) measures: run it without --split", file=path,
+                         key="--split")
+
+
 def main(args) -> int:
     check_flags(args, args.parser)
     if args.split:
+        _refuse_split_plan(args)
         from drake_polish.bridge.split import cmd_run_split
         return cmd_run_split(args)
     from drake_polish.results.folders import check_file_target, check_target, run_targets
@@ -197,8 +216,16 @@ def main(args) -> int:
     if args.meshcat or args.graphviz:
         jobs = 1  # one live viewer at a time; the graph is of the diagram in this process
     from drake_polish.cli.parser import terminate_as_interrupt
+    from drake_polish.runs.dwell import has_plan, run_dwell
+    # A scenario with a dwell plan runs its closed loop here, one iteration after another.
+    planned = [i for i, scenario in enumerate(loaded) if has_plan(scenario)]
+    plain = [i for i in range(len(paths)) if i not in planned]
     with terminate_as_interrupt():
-        results = run_batch(paths, loaded, targets, options, jobs)
+        results = run_batch([paths[i] for i in plain], [loaded[i] for i in plain],
+                            [targets[i] for i in plain], options, jobs)
+        for i in planned:
+            print(f"{paths[i]} -> {targets[i]} (a dwell plan in closed loop)", file=sys.stderr)
+            results[paths[i].stem] = (run_dwell(loaded[i], targets[i], options), targets[i])
     _report_stopped(results)
     for name, (metrics, target) in results.items():
         print(f"{name}: {metrics.get('status', 'completed')} -> {target}/metrics.json")
