@@ -223,16 +223,22 @@ def solve_tool_pose(q_guess, p_BT, z_B, x_B=None) -> Optional[List[float]]:
     return [float(x) for x in result.GetSolution(q)]
 
 
-def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
-                height: float = PLATE_THICKNESS) -> List[float]:
-    """q_initial with the tool `clearance` above the surface point below it at q0,
-    perpendicular to the surface (InverseKinematics, the solution closest to q0).
-    surface, height: as start_geometry's."""
+def _start_surface(support: PlateSupportConfig, height: float, clearance: float):
+    """surface_at_start's frame, or a StartError where a lifted corner leaves none."""
     X_BS = surface_at_start(support, height)
     if X_BS is None:
         raise StartError("cannot place the tool above a part whose corner is lifted at the "
                          "start (the first keyframe's lift > 0)", key="start.clearance",
                          value=clearance)
+    return X_BS
+
+
+def solve_start(q0, support: PlateSupportConfig, clearance: float, surface=None,
+                height: float = PLATE_THICKNESS) -> List[float]:
+    """q_initial with the tool `clearance` above the surface point below it at q0,
+    perpendicular to the surface (InverseKinematics, the solution closest to q0).
+    surface, height: as start_geometry's."""
+    X_BS = _start_surface(support, height, clearance)
     q = _solve_start(tuple(float(x) for x in q0),
                      tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance), surface)
     if q is None:
@@ -263,11 +269,7 @@ def solve_start_at(q0, support: PlateSupportConfig, clearance: float, xy, surfac
     x, y = `xy` (m), perpendicular to the surface, turned about its axis as at q0
     (InverseKinematics, the solution closest to q0): the start at a path's engagement point.
     surface, height: as start_geometry's."""
-    X_BS = surface_at_start(support, height)
-    if X_BS is None:
-        raise StartError("cannot place the tool above a part whose corner is lifted at the "
-                         "start (the first keyframe's lift > 0)", key="start.clearance",
-                         value=clearance)
+    X_BS = _start_surface(support, height, clearance)
     q = _solve_start_at(tuple(float(v) for v in q0),
                         tuple(X_BS.GetAsMatrix4().ravel().tolist()), float(clearance),
                         (float(xy[0]), float(xy[1])), surface)

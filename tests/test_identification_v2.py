@@ -17,18 +17,9 @@ REPO = Path(__file__).resolve().parents[1] / "diagrams"
 
 @pytest.mark.slow
 def test_the_v2_studys_cases_are_the_authors_scenarios_on_its_station():
-    from pydrake.common.yaml import yaml_dump_typed
-    from drake_polish.core.switching_gains import SwitchingGainConfig
+    from scenario_compare import comparable
     tune = load_tune(REPO / "tunes" / "identify_sawyer_v2.yaml")
     assert "pi" not in tune.overrides.get("controller", {})    # the design rule's gains
-
-    def comparable(scenario):
-        scenario.name = scenario.description = ""
-        if scenario.controller.force_law != "sliding_mode":
-            scenario.controller.switching_gain = SwitchingGainConfig()
-        if scenario.reference.shape == "point":
-            scenario.reference.radius = scenario.reference.period = 0.0
-        return yaml_dump_typed(scenario)
     for case in tune.cases:
         data = merge(merge(tune.base_data, tune.overrides), case.settings)
         authors = REPO / f"authors_{case.labels['law'].lower()}.yaml"

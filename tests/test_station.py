@@ -133,6 +133,18 @@ def test_gravity_compensation_holds_the_arm():
     np.testing.assert_allclose(q, config.q_initial, atol=1e-3)
 
 
+def _still_station(config):
+    """(station, context, qdot_command port, simulator) of `config`'s station held still
+    (zero command) for 0.2 s."""
+    station = MakePolishingStation(config)
+    context = station.CreateDefaultContext()
+    port = station.GetInputPort("qdot_command")
+    port.FixValue(context, np.zeros(7))
+    simulator = Simulator(station, context)
+    simulator.AdvanceTo(0.2)
+    return station, context, port, simulator
+
+
 @pytest.mark.parametrize("time_step", [0.001, 0.0025, 0.004])
 @pytest.mark.parametrize("joint", [0, 3, 6])
 def test_joint_servo_bandwidth_holds_at_every_plant_step(joint, time_step):
@@ -142,12 +154,7 @@ def test_joint_servo_bandwidth_holds_at_every_plant_step(joint, time_step):
     step."""
     config = StationConfig()
     config.plant.time_step = time_step
-    station = MakePolishingStation(config)
-    context = station.CreateDefaultContext()
-    port = station.GetInputPort("qdot_command")
-    port.FixValue(context, np.zeros(7))
-    simulator = Simulator(station, context)
-    simulator.AdvanceTo(0.2)
+    station, context, port, simulator = _still_station(config)
     step = np.zeros(7)
     step[joint] = 0.1
     port.FixValue(context, step)
@@ -240,12 +247,7 @@ def test_lifted_corner_tilts_the_plate_under_the_tool():
 
 def _joint0_after(config, speed, seconds, settle=0.3):
     """Joint 0's angle change after commanding it `speed` rad/s for `seconds` s (then 0)."""
-    station = MakePolishingStation(config)
-    context = station.CreateDefaultContext()
-    port = station.GetInputPort("qdot_command")
-    port.FixValue(context, np.zeros(7))
-    simulator = Simulator(station, context)
-    simulator.AdvanceTo(0.2)
+    station, context, port, simulator = _still_station(config)
     q0 = station.GetOutputPort("arm_state").Eval(context)[0]
     port.FixValue(context, np.r_[speed, np.zeros(6)])
     simulator.AdvanceTo(0.2 + seconds)

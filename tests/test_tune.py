@@ -253,20 +253,11 @@ def test_the_identification_studys_cases_are_the_authors_scenarios():
     """identify_sawyer.yaml's SMC and PID cases run exactly diagrams/authors_smc.yaml and
     authors_pid.yaml (but for their names, and the switching gain a PI does not use): the
     study fits what the docs say it fits (a point's circle settings unused too)."""
-    from pydrake.common.yaml import yaml_dump_typed
-    from drake_polish.core.switching_gains import SwitchingGainConfig
+    from scenario_compare import comparable
     from drake_polish.config_io import merge
     from drake_polish.scenario import polishing_scenario_from_data
     repo = Path(__file__).resolve().parents[1] / "diagrams"
     tune = load_tune(repo / "tunes" / "identify_sawyer.yaml")
-
-    def comparable(scenario):
-        scenario.name = scenario.description = ""
-        if scenario.controller.force_law != "sliding_mode":
-            scenario.controller.switching_gain = SwitchingGainConfig()
-        if scenario.reference.shape == "point":
-            scenario.reference.radius = scenario.reference.period = 0.0
-        return yaml_dump_typed(scenario)
     for case in tune.cases:
         data = merge(merge(tune.base_data, tune.overrides), case.settings)
         expected = load_polishing_scenario(repo / f"authors_{case.labels['law'].lower()}.yaml")
