@@ -235,3 +235,36 @@ def test_a_planned_feed_retimes_the_path_and_keeps_its_length():
     _, _, slow = _profiled(feed=[0.02, 0.01, 0.02])
     assert slow.profile.arc_length(1e6) == pytest.approx(0.2)
     assert slow.profile.arc_length(8.0) < plain.profile.arc_length(8.0)
+
+
+def test_the_path_end_time_is_the_engagement_plus_the_paths_clock():
+    """path_end_time: NaN before engagement (and on a circle); after it, when the reference
+    stops at the path's end, where it then stays."""
+    system, context, trajectory = _profiled()
+    assert math.isnan(system.path_end_time(context))
+    engage(system, context, 0.3)
+    t_end = system.path_end_time(context)
+    assert t_end == pytest.approx(0.3 + trajectory.profile.duration)
+    assert np.allclose(pose_ref(system, context, t_end)[:2], [0.8, 0.1])
+    assert np.allclose(pose_ref(system, context, t_end + 5.0)[:2], [0.8, 0.1])
+    assert not np.allclose(pose_ref(system, context, t_end - 1.0)[:2], [0.8, 0.1])
+    circle, circle_context = make()
+    engage(circle, circle_context)
+    assert math.isnan(circle.path_end_time(circle_context))
+
+
+@pytest.mark.parametrize("shape, hold, refused", [
+    ("raster", 0.0, None), ("spiral", 1.5, None), ("raster", None, None),
+    ("circle", 1.0, "has no end"), ("point", 0.0, "has no end"),
+    ("raster", -0.1, ">= 0 s"), ("raster", math.inf, ">= 0 s"), ("raster", True, ">= 0 s"),
+    ("raster", "1", ">= 0 s")])
+def test_hold_at_end_is_a_planned_paths_and_a_time(shape, hold, refused):
+    """reference.hold_at_end ends a planned path's run: on a circle or a point, or as
+    anything but a finite time >= 0, it is refused in one line naming the key."""
+    config = ReferencePathConfig(shape=shape, hold_at_end=hold)
+    if refused is None:
+        assert config.validate().hold_at_end == hold
+        return
+    with pytest.raises(ConfigError, match=refused) as error:
+        config.validate()
+    assert error.value.key == "hold_at_end" and "\n" not in str(error.value)

@@ -287,3 +287,44 @@ def test_a_figure_that_fails_is_a_warning_and_the_run_is_kept(tmp_path, monkeypa
     assert any("plots/ was not written (ValueError: no figure today)" in w
                for w in written["warnings"])
     assert "no figure today" in capsys.readouterr().err
+
+
+HELD_STROKE = """kind: polishing
+name: {name}
+seed: 1
+duration: 14.0
+controller:
+  switching_gain: {{law: M5, adapt: weights, mu: 0.02, relax_samples: 2, u_plus: 0.84,
+                   weights: [0.01, 1.0, 1.0]}}
+  level2: {{tracked_axes: [x, y, gamma]}}
+reference: {{shape: waypoints, file: {file}, speed: 0.02{hold}}}
+process: {{preston_coefficient: 1.0e-9, grid: 0.002,
+          tool_motion: {{kind: orbital, rpm: 6000.0, eccentricity: 0.0025}}}}
+"""
+
+
+@pytest.mark.slow
+def test_a_run_held_after_its_path_ends_there_and_leaves_no_spot(tmp_path):
+    """reference.hold_at_end: the run ends that long after the path's end, completed, with
+    a reason saying so; without it the orbiting pad held at the end digs a spot there."""
+    from drake_polish.cli import main
+    (tmp_path / "line.csv").write_text("x, y\n-0.02, 0.0\n0.02, 0.0\n")
+    runs = {}
+    for name, hold in (("held", ", hold_at_end: 0.5"), ("plain", "")):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(HELD_STROKE.format(name=name, file=tmp_path / "line.csv", hold=hold))
+        assert main(["run", str(path), "--out", str(tmp_path / name), "--no-recording"]) == 0
+        runs[name] = (json.loads((tmp_path / name / "metrics.json").read_text()),
+                      np.load(tmp_path / name / "removal.npz")["depth_m"])
+    held, plain = runs["held"][0], runs["plain"][0]
+    t_path_end = json.loads((tmp_path / "held" / "path.json").read_text())["t_path_end_s"]
+    assert held["status"] == "completed" and "hold_at_end" in held["reason"]
+    # Ended at the path's end and the hold (the engagement's tick is a period before the
+    # metrics' t_engaged at most).
+    assert held["t_end"] == pytest.approx(held["t_engaged"] + t_path_end + 0.5, abs=0.03)
+    assert plain["t_end"] == pytest.approx(14.0) and plain["reason"] == ""
+    # The same path to its end (the two runs are one until then); then the plain run's pad
+    # orbits where it stopped, for several seconds: a spot far deeper than the stroke.
+    depth_held, depth_plain = runs["held"][1], runs["plain"][1]
+    assert held["t_end"] < 12.0
+    assert depth_plain.max() > 2.0 * depth_held.max()

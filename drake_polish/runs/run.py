@@ -167,6 +167,20 @@ class _Outcome:
     error: Optional[BaseException] = None
 
 
+def _path_end(built, context, hold):
+    """A function giving when a run with reference.hold_at_end = hold ends (inf until the
+    tool has engaged), or None: the run lasts its duration."""
+    if hold is None:
+        return None
+    reference = built.controller.GetSubsystemByName("reference_path")
+    reference_context = reference.GetMyContextFromRoot(context)
+
+    def end():
+        t = reference.path_end_time(reference_context) + hold
+        return t if np.isfinite(t) else np.inf
+    return end
+
+
 def _advance(simulator, built, scenario, duration, progress, chunk,
              on_chunk=None) -> _Outcome:
     """Runs the simulator to `duration`, or on through the safe stop after an abort."""
@@ -175,6 +189,7 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
     supervisor_context = supervisor.GetMyContextFromRoot(context)
     status_port = supervisor.GetOutputPort("status")
     outcome = _Outcome()
+    path_end = _path_end(built, context, scenario.reference.hold_at_end)
     try:
         simulator.Initialize()
         t_stop = duration
@@ -183,6 +198,8 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
             progress.update(context.get_time())
             if on_chunk is not None:
                 on_chunk(context.get_time())
+            if path_end is not None and outcome.t_abort is None:
+                t_stop = min(t_stop, path_end())
             status = SupervisorStatus(status_port.Eval(supervisor_context))
             if outcome.t_abort is None and status.aborted:
                 # Run on until the safe stop has ended, so that it is in the logs.
@@ -200,6 +217,11 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
                           f"{str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}")
     if outcome.error is not None and outcome.t_abort is None:
         outcome.t_abort = context.get_time()
+    elif (path_end is not None and outcome.status == "completed"
+          and context.get_time() < duration - 1e-9):
+        hold = scenario.reference.hold_at_end
+        outcome.reason = (f"the path ended at {context.get_time() - hold:.2f} s and the run "
+                          f"{hold:g} s after it (reference.hold_at_end), before the duration")
     return outcome
 
 

@@ -81,6 +81,12 @@ class ReferencePathConfig:
         loops (-): boundary: how many loops, `spacing` apart inward from the margin.
         file: waypoints: a CSV (columns x, y in m) or YAML list of [x, y], in the part
             frame; a relative name is taken from the scenario file's folder.
+        hold_at_end (s): a planned path's run ends this long after the reference has
+            stopped at the path's end (0: as it stops), or at `duration` if that comes
+            first. None (the default): the run lasts `duration`, the tool held pressed
+            where the path ended. A pad that spins or orbits while it is held there digs a
+            spot; a run that ends with its path is also shorter (the dwell planner's
+            iterations).
     The path's clock starts when Level 1 engages; before that, p_ref is the start pose.
     z, α, β, γ of p_ref stay at the start pose's values. A planned path (raster, spiral,
     boundary, waypoints) is laid in the part frame (its apex at the origin, the working
@@ -100,6 +106,7 @@ class ReferencePathConfig:
     speed: float = 0.02
     loops: int = 1
     file: Optional[str] = None
+    hold_at_end: Optional[float] = None
 
     @property
     def planned(self) -> bool:
@@ -123,6 +130,9 @@ class ReferencePathConfig:
         require(not self.cross or self.shape == "raster", "cross", self.cross,
                 f"crosses a raster's passes (a second raster at angle_deg + 90°), not a "
                 f"{self.shape}'s: set shape: raster, or drop cross")
+        require(self.hold_at_end is None or self.planned, "hold_at_end", self.hold_at_end,
+                f"ends a planned path's run (raster, spiral, boundary, waypoints); a "
+                f"{self.shape} has no end: drop hold_at_end, or set duration")
         if self.planned:
             require(0 < self.speed < math.inf, "speed", self.speed,
                     "must be a finite number > 0 m/s")
@@ -145,6 +155,11 @@ class ReferencePathConfig:
             if self.shape == "boundary":
                 require(int(self.loops) == self.loops and self.loops >= 1, "loops",
                         self.loops, "must be a whole number >= 1")
+            if self.hold_at_end is not None:
+                require(isinstance(self.hold_at_end, (int, float))
+                        and not isinstance(self.hold_at_end, bool)
+                        and 0 <= self.hold_at_end < math.inf, "hold_at_end", self.hold_at_end,
+                        "must be a finite number >= 0 s, or null (the run lasts duration)")
             if self.shape == "waypoints" and not self.file:
                 raise ConfigError("shape waypoints needs a file (CSV of x, y or a YAML list "
                                   "of [x, y], in m)", key="file")
@@ -276,6 +291,14 @@ class ReferencePath(ProfiledLeafSystem):
     def start_pose(self):
         """The tool pose the path starts from (p at the arm's initial configuration)."""
         return self._start.copy()
+
+    def path_end_time(self, context) -> float:
+        """When the reference stops at a planned path's end (s, simulated time): the
+        engagement time plus the path's clock; NaN before engagement or without a path."""
+        if self._trajectory is None:
+            return float("nan")
+        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        return float(t_engaged + self._trajectory.profile.duration)
 
     def _engaged_time(self, context):
         t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
