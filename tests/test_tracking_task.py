@@ -161,6 +161,57 @@ def test_tracked_axes_select_rows_of_A_and_b(axes):
     assert out(system, context, "error").shape == (6,)
 
 
+# q̇_x = 0.015 makes ė_x = -0.015 and e_x = 0.02: ė + (3/5)e = -0.003 < 0 on x, where the
+# ratio inverted (5/3) or left out (1) would give > 0. On y: -0.012; z, β: 0; α: -0.02 + 0.06;
+# γ: 0.03.
+QDOT_RELAY = np.array([0.015, 0.0, 0.0, 0.02, 0.0, 0.0, 0.5])
+RELAY_SIGNS = np.array([-1.0, -1.0, 0.0, 1.0, 0.0, 1.0])
+
+
+def test_relay_adds_its_size_times_the_sign_of_the_sliding_variable():
+    """relay r: b gains r·sign(ė + (K_T,p/K_T,v)·e) row by row, and nothing where it is 0."""
+    plain, plain_context = make()
+    relayed, relayed_context = make(relay=0.01)
+    for system, context in ((plain, plain_context), (relayed, relayed_context)):
+        fix(system, context, qdot=QDOT_RELAY)
+    # b without the relay, by hand: 5 ė + 3 e = [-0.015, -0.06, 0, 0.2, 0, 0.15].
+    b_plain = out(plain, plain_context, "b")
+    np.testing.assert_allclose(b_plain, [-0.015, -0.06, 0.0, 0.2, 0.0, 0.15], atol=1e-12)
+    np.testing.assert_allclose(out(relayed, relayed_context, "b") - b_plain, 0.01 * RELAY_SIGNS,
+                               rtol=0, atol=1e-15)
+
+
+def test_relay_acts_on_the_tracked_rows_only():
+    """With x, y, γ tracked, the relay's rows are those three of the full b's."""
+    system, context = make(tracked_axes=["x", "y", "gamma"], relay=0.5)
+    fix(system, context, qdot=QDOT_RELAY)
+    np.testing.assert_allclose(out(system, context, "b"),
+                               np.array([-0.015, -0.06, 0.15]) + 0.5 * RELAY_SIGNS[[0, 1, 5]],
+                               atol=1e-12)
+
+
+def test_zero_relay_leaves_b_bit_for_bit():
+    """relay 0 (the default) gives the same bits as the task without it, over ticks."""
+    rng = np.random.default_rng(4)
+    default, zero = make(), make(relay=0.0)
+    assert TrackingTaskConfig().relay == 0.0
+    for tick in range(4):
+        J = rng.normal(size=(6, N))
+        inputs = dict(pose=P + rng.normal(scale=0.01, size=6), J=J,
+                      qdot=rng.normal(scale=0.1, size=N),
+                      pose_ref=P_REF + rng.normal(scale=0.01, size=6))
+        bs = []
+        for system, context in (default, zero):
+            fix(system, context, **inputs)
+            bs.append(out(system, context, "b"))
+            step(system, context)
+        np.testing.assert_array_equal(bs[0], bs[1])
+        _, b_core = tracking_task(J, np.zeros((6, N)), inputs["qdot"], inputs["pose"],
+                                  inputs["pose_ref"], np.zeros(6), np.zeros(6), 5.0, 3.0)
+        if tick == 0:  # the first tick has no derivatives: the core law as it stands
+            np.testing.assert_allclose(bs[0], b_core, rtol=1e-14, atol=1e-15)
+
+
 def test_error_output_is_ref_minus_pose():
     """The error output is e = p_ref - p (all six components)."""
     system, context = make(tracked_axes=["z"])
@@ -175,7 +226,9 @@ def test_nonpositive_period_raises():
 
 
 @pytest.mark.parametrize("changes", [dict(k_tv=0.0), dict(k_tp=-1.0),
-                                     dict(tracked_axes=[]), dict(tracked_axes=["x", "w"])])
+                                     dict(tracked_axes=[]), dict(tracked_axes=["x", "w"]),
+                                     dict(relay=-0.01), dict(relay=float("nan")),
+                                     dict(relay=float("inf"))])
 def test_invalid_config_raises(changes):
     """An invalid configuration raises ValueError when the system is built."""
     with pytest.raises(ValueError):

@@ -1,6 +1,7 @@
 """TrackingTask: Level 2, tracking of the reference pose (eqs. 29-30)."""
 
 import dataclasses
+import math
 from typing import List
 
 import numpy as np
@@ -23,14 +24,20 @@ class TrackingTaskConfig:
             is eq. (29) as written (A2 = J); then Level 2 takes every degree of freedom Level
             1 leaves (rank 7 - 3 = 4) and Level 3 has none. The polishing scenarios track
             x, y and gamma, which leaves the seventh joint's self-motion to Level 3.
+        relay (m/s² on position rows, rad/s² on angle rows): a switching term added to b2
+            on the tracked rows, relay·sign(ė + (K_T,p/K_T,v)·e), as the authors' robot
+            script has it (0.01 there); not in the paper. 0 leaves eq. (30) as written.
     """
     k_tv: float = 5.0
     k_tp: float = 3.0
     tracked_axes: List[str] = dataclasses.field(default_factory=lambda: list(POSE_AXES))
+    relay: float = 0.0
 
     def validate(self):
         for name in ("k_tv", "k_tp"):
             require(getattr(self, name) > 0, name, getattr(self, name), "must be > 0")
+        require(math.isfinite(self.relay) and self.relay >= 0, "relay", self.relay,
+                "must be >= 0 and finite")
         axes = list(self.tracked_axes)
         require(len(axes) > 0 and all(a in POSE_AXES for a in axes), "tracked_axes", axes,
                 f"must be a non-empty subset of {list(POSE_AXES)}")
@@ -74,9 +81,10 @@ class TrackingMemory:
 
 
 class TrackingTask(ProfiledLeafSystem):
-    """Level 2: A2 = S·J, b2 = S·(p̈ref + K_T,v·ė + K_T,p·e - J̇·q̇), e = p_ref - p.
+    """Level 2: A2 = S·J, b2 = S·(p̈ref + K_T,v·ė + K_T,p·e - J̇·q̇ + r·sign(ė + K_T,p/K_T,v·e)),
+    e = p_ref - p.
 
-    S selects the tracked axes. ṗref, p̈ref and J̇ are backward differences over one period
+    S selects the tracked axes; r is the config's relay (0 by default: eq. 30). ṗref, p̈ref and J̇ are backward differences over one period
     (pseudo-code lines 4-6; zero at the first tick). Follows eq. (30), not line 9's signs.
 
     Input ports: pose (6), J (6·nv), arm_state (2·nv), pose_ref (6).
@@ -154,6 +162,11 @@ class TrackingTask(ProfiledLeafSystem):
         e[3:] = (e[3:] + np.pi) % (2.0 * np.pi) - np.pi
         edot = pdot_ref - J @ qdot
         b2 = pddot_ref + self._config.k_tv * edot + self._config.k_tp * e - Jdot @ qdot
+        if self._config.relay > 0:
+            # The sign of the sliding variable ė + (K_T,p/K_T,v)·e of each row; skipped at 0
+            # so that the plain task's arithmetic is untouched.
+            b2 = b2 + self._config.relay * np.sign(
+                edot + (self._config.k_tp / self._config.k_tv) * e)
         output.SetFromVector(b2[self._rows_slice])
 
     def _calc_error(self, context, output):
