@@ -278,6 +278,7 @@ SHIPPED_SWEEPS = dict([
     ("part_resolution", 30), ("raster_spacing", 6), ("removal_by_law", 15),
     ("removal_spacing", 6), ("identified_check", 4), ("identified_station", 10),
     ("identified_friction", 16), ("identified_pid_friction", 8), ("identified_pid_gains", 2),
+    ("authors_level2", 48),
     ("tuned_hand", 30), ("tuned_dynamic", 5), ("tuned_reorientation", 5)])
 
 
