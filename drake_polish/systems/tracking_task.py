@@ -81,10 +81,10 @@ class TrackingMemory:
 
 
 class TrackingTask(ProfiledLeafSystem):
-    """Level 2: A2 = S·J, b2 = S·(p̈ref + K_T,v·ė + K_T,p·e - J̇·q̇ + r·sign(ė + K_T,p/K_T,v·e)),
-    e = p_ref - p.
+    """Level 2: A2 = S·J, b2 = S·(p̈ref + K_T,v·ė + K_T,p·e - J̇·q̇ + r·sign(s)), e = p_ref - p.
 
-    S selects the tracked axes; r is the config's relay (0 by default: eq. 30). ṗref, p̈ref and J̇ are backward differences over one period
+    S selects the tracked axes; r is the config's relay (0 by default: eq. 30) and
+    s = ė + (K_T,p/K_T,v)·e. ṗref, p̈ref and J̇ are backward differences over one period
     (pseudo-code lines 4-6; zero at the first tick). Follows eq. (30), not line 9's signs.
 
     Input ports: pose (6), J (6·nv), arm_state (2·nv), pose_ref (6).
