@@ -6,8 +6,9 @@
 # apart, a 172 mm square region, 20 mm/s at the path's ends, the leads and turns outside
 # the region, three iterations each kept); the feed within 14-40 mm/s at 15 N. The model's
 # depth at a constant 20 mm/s is about 37 µm (k_p·p·ω·e·side/v); the target, 32 µm, asks
-# for a mean feed a little above it, so that the path keeps within 75 s. Discrete ASG as
-# in comparison_asg.yaml.
+# for a mean feed a little above it, so that the path keeps within 75 s. Each run ends
+# half a second after the path (reference.hold_at_end): the orbiting pad held where the
+# path ends would dig a spot there. Discrete ASG as in comparison_asg.yaml.
 kind: polishing
 name: dwell_uniform_orbital_flat
 description: >-
@@ -34,6 +35,7 @@ reference:
   angle_deg: 0.0
   margin: 0.1355
   speed: 0.02
+  hold_at_end: 0.5
 process:
   tool_motion: {kind: orbital, rpm: 6000.0, eccentricity: 0.0025}
   target: {depth_um: 32.0}
