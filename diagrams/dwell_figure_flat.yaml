@@ -31,6 +31,7 @@ reference:
   angle_deg: 0.0
   margin: 0.1355
   speed: 0.02
+  hold_at_end: 0.5   # the run ends half a second after its path
 process:
   target: {map: maps/figure_error.npz}
   plan:
