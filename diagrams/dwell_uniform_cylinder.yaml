@@ -7,12 +7,20 @@
 # outside the region. The plan solves the press so that the model's removal is 0.4 µm over
 # the region, simulates it, measures the map and plans again from the residual (three
 # iterations, each kept). Discrete ASG as in comparison_asg.yaml.
+# The part's grid across the axis is 5 mm (station.part.resolution), not the default R/25 =
+# 20 mm: the flat face bears harder where two facets meet, and at 20 mm those ridges, one
+# every 20 mm around the curve, left 13.2 % non-uniformity (0.048 of the residual's
+# 0.053 µm RMS). Checked against finer grids (docs/removal.md, "On the cylinder"): 20, 10,
+# 5 and 2.5 mm left 13.2, 7.7, 7.4 and 7.4 % (the chosen iterations); 5 mm is within 0.1
+# point of 2.5 mm at every iteration and 0.6 below the <= 8 % target; its three
+# iterations took 6.7 min against 5.3 at 20 mm (two simulations on two cores). Along the
+# axis the grid stays the default 100 mm: the cylinder is straight there.
 kind: polishing
 name: dwell_uniform_cylinder
 description: >-
   A uniform 0.4 µm over a 172 mm square of the 0.5 m cylinder by a dwell plan of the press
   along a four-pass raster across the axis (43 mm apart, 20 mm/s), corrected in closed loop
-  over three iterations; discrete ASG.
+  over three iterations, on a 5 mm grid across the axis; discrete ASG.
 seed: 1
 duration: 75
 controller:
@@ -26,7 +34,7 @@ controller:
   level2:
     tracked_axes: [x, y, gamma]
 station:
-  part: {shape: cylinder, radius: 0.5, axis: x}
+  part: {shape: cylinder, radius: 0.5, axis: x, resolution: 0.005}
   start: {clearance: 0.01}
 reference:
   shape: raster
