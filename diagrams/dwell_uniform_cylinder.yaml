@@ -45,6 +45,7 @@ reference:
   angle_deg: 90.0
   margin: 0.1355
   speed: 0.02
+  hold_at_end: 0.5   # the run ends half a second after its path
 process:
   target: {depth_um: 0.4}
   plan:
