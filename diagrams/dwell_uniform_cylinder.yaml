@@ -16,14 +16,15 @@
 # sampled at a lattice four times finer its constant-press map is within 2.2 % of 2.5 mm's
 # cell by cell (10 mm: 4.3 %). The lattice as shipped adds about two points here (the
 # first plan 7.5 %, at the finer lattice 5.3 %). Its three iterations took 6.7 min against
-# 5.3 at 20 mm (two simulations on two cores). Along the axis the grid stays the default
+# 5.3 at 20 mm (two simulations on two cores; 75 s each, before the runs ended with their
+# paths). Along the axis the grid stays the default
 # 100 mm: the cylinder is straight there.
 kind: polishing
 name: dwell_uniform_cylinder
 description: >-
   A uniform 0.4 µm over a 172 mm square of the 0.5 m cylinder by a dwell plan of the press
   along a four-pass raster across the axis (43 mm apart, 20 mm/s), corrected in closed loop
-  over three iterations, on a 5 mm grid across the axis; discrete ASG.
+  over three iterations, the part's mesh 5 mm across the axis; discrete ASG.
 seed: 1
 duration: 75
 controller:

@@ -191,10 +191,12 @@ def test_relay_acts_on_the_tracked_rows_only():
 
 
 def test_zero_relay_leaves_b_bit_for_bit():
-    """relay 0 (the default) gives the same bits as the task without it, over ticks."""
+    """relay 0 (the default) gives the same bits as the task without it, over ticks, and
+    the core law (eq. 30) with the backward differences taken here by hand."""
     rng = np.random.default_rng(4)
     default, zero = make(), make(relay=0.0)
     assert TrackingTaskConfig().relay == 0.0
+    previous = None
     for tick in range(4):
         J = rng.normal(size=(6, N))
         inputs = dict(pose=P + rng.normal(scale=0.01, size=6), J=J,
@@ -206,10 +208,17 @@ def test_zero_relay_leaves_b_bit_for_bit():
             bs.append(out(system, context, "b"))
             step(system, context)
         np.testing.assert_array_equal(bs[0], bs[1])
-        _, b_core = tracking_task(J, np.zeros((6, N)), inputs["qdot"], inputs["pose"],
-                                  inputs["pose_ref"], np.zeros(6), np.zeros(6), 5.0, 3.0)
-        if tick == 0:  # the first tick has no derivatives: the core law as it stands
-            np.testing.assert_allclose(bs[0], b_core, rtol=1e-14, atol=1e-15)
+        pdot, pddot, Jdot = np.zeros(6), np.zeros(6), np.zeros((6, N))  # the first tick
+        if previous is not None:
+            d = inputs["pose_ref"] - previous[0]
+            d[3:] = (d[3:] + np.pi) % (2 * np.pi) - np.pi
+            pdot = d / 0.02
+            pddot = (pdot - previous[1]) / 0.02
+            Jdot = (J - previous[2]) / 0.02
+        _, b_core = tracking_task(J, Jdot, inputs["qdot"], inputs["pose"], inputs["pose_ref"],
+                                  pdot, pddot, 5.0, 3.0)
+        np.testing.assert_allclose(bs[0], b_core, rtol=1e-9, atol=1e-9)
+        previous = (inputs["pose_ref"], pdot, J)
 
 
 def test_error_output_is_ref_minus_pose():

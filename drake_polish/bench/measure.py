@@ -92,7 +92,8 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
     split = profiled_split(scenario, min(4.0, duration - window), window)
     # The profiled run is slower than the clean one; its proportions are kept and scaled
     # to the clean run's wall time per step.
-    clean_per_step = 1e6 * result.wall_time_s / (duration / h)
+    # Per step of what was simulated: a planned path's run may end before `duration`.
+    clean_per_step = 1e6 * result.wall_time_s / (result.t_end / h)
     total = sum(split.values())
     split = {key: value * clean_per_step / total for key, value in split.items()}
     run = BenchRun(label=label, plant_step=h, duration=duration,

@@ -183,7 +183,8 @@ def _path_end(built, context, hold):
 
 def _advance(simulator, built, scenario, duration, progress, chunk,
              on_chunk=None) -> _Outcome:
-    """Runs the simulator to `duration`, or on through the safe stop after an abort."""
+    """Runs the simulator to `duration`, or on through the safe stop after an abort; a
+    planned path's run with reference.hold_at_end set ends that long after its path."""
     context = simulator.get_mutable_context()
     supervisor = built.supervisor
     supervisor_context = supervisor.GetMyContextFromRoot(context)
@@ -194,12 +195,16 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
         simulator.Initialize()
         t_stop = duration
         while context.get_time() < t_stop - 1e-9:
+            if path_end is not None and outcome.t_abort is None:
+                # Before the chunk, so that the run ends on the path's end and its hold
+                # (known once the tool has engaged, in an earlier chunk).
+                t_stop = min(t_stop, path_end())
+                if context.get_time() >= t_stop - 1e-9:
+                    break
             simulator.AdvanceTo(min(t_stop, context.get_time() + chunk))
             progress.update(context.get_time())
             if on_chunk is not None:
                 on_chunk(context.get_time())
-            if path_end is not None and outcome.t_abort is None:
-                t_stop = min(t_stop, path_end())
             status = SupervisorStatus(status_port.Eval(supervisor_context))
             if outcome.t_abort is None and status.aborted:
                 # Run on until the safe stop has ended, so that it is in the logs.
@@ -220,7 +225,7 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
     elif (path_end is not None and outcome.status == "completed"
           and context.get_time() < duration - 1e-9):
         hold = scenario.reference.hold_at_end
-        outcome.reason = (f"the path ended at {context.get_time() - hold:.2f} s and the run "
+        outcome.reason = (f"the path ended at {path_end() - hold:.2f} s and the run "
                           f"{hold:g} s after it (reference.hold_at_end), before the duration")
     return outcome
 

@@ -83,7 +83,7 @@ class ReferencePathConfig:
             frame; a relative name is taken from the scenario file's folder.
         hold_at_end (s): a planned path's run ends this long after the reference has
             stopped at the path's end (0: as it stops), or at `duration` if that comes
-            first. None (the default): the run lasts `duration`, the tool held pressed
+            first. null (None, the default): the run lasts `duration`, the tool held pressed
             where the path ended. A pad that spins or orbits while it is held there digs a
             spot; a run that ends with its path is also shorter (the dwell planner's
             iterations).
@@ -131,8 +131,8 @@ class ReferencePathConfig:
                 f"crosses a raster's passes (a second raster at angle_deg + 90°), not a "
                 f"{self.shape}'s: set shape: raster, or drop cross")
         require(self.hold_at_end is None or self.planned, "hold_at_end", self.hold_at_end,
-                f"ends a planned path's run (raster, spiral, boundary, waypoints); a "
-                f"{self.shape} has no end: drop hold_at_end, or set duration")
+                "ends a planned path's run (raster, spiral, boundary, waypoints); a circle "
+                "or a point has no end: drop hold_at_end, or set duration")
         if self.planned:
             require(0 < self.speed < math.inf, "speed", self.speed,
                     "must be a finite number > 0 m/s")
