@@ -292,16 +292,20 @@ class ReferencePath(ProfiledLeafSystem):
         """The tool pose the path starts from (p at the arm's initial configuration)."""
         return self._start.copy()
 
+    def _latched_engagement(self, context) -> float:
+        """The engagement time the state holds (s; NaN: not yet), as of the last update."""
+        return context.get_discrete_state(self._state_index).get_value()[0]
+
     def path_end_time(self, context) -> float:
         """When the reference stops at a planned path's end (s, simulated time): the
         engagement time plus the path's clock; NaN before engagement or without a path."""
         if self._trajectory is None:
             return float("nan")
-        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        t_engaged = self._latched_engagement(context)
         return float(t_engaged + self._trajectory.profile.duration)
 
     def _engaged_time(self, context):
-        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        t_engaged = self._latched_engagement(context)
         if np.isnan(t_engaged) and self._engaged_port.Eval(context)[0] > 0:
             return context.get_time()
         return t_engaged
@@ -316,7 +320,7 @@ class ReferencePath(ProfiledLeafSystem):
         output.SetFromVector(np.concatenate([xy, self._start[2:]]))
 
     def _calc_fz_ref(self, context, output):
-        t_engaged = context.get_discrete_state(self._state_index).get_value()[0]
+        t_engaged = self._latched_engagement(context)
         tau = -1.0 if np.isnan(t_engaged) else context.get_time() - t_engaged
         press = self._trajectory.press_at(tau)
         before = self._trajectory.press_at(tau - self._period)
