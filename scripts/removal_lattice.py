@@ -37,9 +37,13 @@ def _run_one(kind: str, scenario: str, duration: float, out: Path):
         return preston.FaceLattice(float(side), n, side / n)
 
     if kind == "earlier":
+        import drake_polish.core.preston_kernel as kernel
         removal.face_lattice = tiling
-        removal.deposit_cells = lambda volume, uv, amounts, spread: preston.deposit_cells(
-            volume, uv, amounts)
+        # Each point in one cell: the update's spread (its sixth argument) taken away.
+        for module, name in ((removal, "patch_update"), (kernel, "patch_update")):
+            def unspread(*args, _update=getattr(module, name)):
+                return _update(*args[:5], 0.0, *args[6:])
+            setattr(module, name, unspread)
     elif kind == "fine":
         removal.face_lattice = lambda side, spacing: preston.face_lattice(side, spacing / 4)
     sys.argv = ["drake-polish", "run", scenario, "--removal", "--no-recording",

@@ -63,7 +63,8 @@ def test_the_sampler_interpolates_what_patch_samples_weights_give():
     rng = np.random.default_rng(4)
     sampler = PatchSampler(LATTICE)
     patches = list(_patches(rng, 40))
-    # A sliver and a strip seen edge on: sampled at their centroids, after the points.
+    # A sliver and a strip seen edge on: sampled along their longest edges, after the
+    # points (20 and 5 samples).
     patches.append(np.array([[[0.0, -0.005], [0.02, -0.005], [0.02, -0.00499]],
                              [[0.0, 0.01], [0.0, 0.015], [0.0, 0.015]],
                              [[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]]]))
@@ -75,7 +76,7 @@ def test_the_sampler_interpolates_what_patch_samples_weights_give():
         owner, weights, shares = patch_samples(triangles, plane_xy, LATTICE, area)
         expected = np.einsum("mk,mkc->cm", weights, values[owner])
         expected[3] *= shares
-        got = sampler.sample(plane_xy, values, area, share_row=3)
+        got = sampler.sample(plane_xy, values, area, share_row=3, corners=triangles)
         assert got.shape == expected.shape
         np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-11)
 

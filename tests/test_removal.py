@@ -53,8 +53,9 @@ def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
         inside = side / 2 - np.abs(face_lattice(side, spacing).points).max()
         assert 0.25 * spacing - 1e-12 <= inside <= 0.75 * spacing + 1e-12
     # A right triangle of 10 x 20 mm, a sliver of 20 mm by 0.01 mm, and a strip seen edge on
-    # (vertical): the first's area is shared by its points, the other two are sampled at
-    # their centroids; the points' weights are barycentric.
+    # (vertical, 5 mm long): the first's area is shared by its points, the other two are
+    # sampled along their longest edges, a sample per lattice spacing, weighted by their
+    # width there (their area's centre is their centroid's); the weights are barycentric.
     # (Off the lattice's rows and columns by a fraction of its spacing, so that the sliver
     # holds none.)
     triangles = np.array([[[0, 0, 0], [0.01, 0, 0], [0, 0.02, 0]],
@@ -66,9 +67,17 @@ def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
     for t in range(3):
         assert shares[owner == t].sum() == pytest.approx(area[t], rel=1e-12)
     assert np.count_nonzero(owner == 0) == pytest.approx(100, abs=12)  # 1 mm cells, 100 mm²
-    assert np.count_nonzero(owner == 1) == 1 and np.count_nonzero(owner == 2) == 1
+    # A sample per 1 mm of the edge's length on the plane (rounded up: one more where the
+    # length's rounding lands past a whole count).
+    assert np.count_nonzero(owner == 1) in (20, 21) and np.count_nonzero(owner == 2) in (5, 6)
     assert np.allclose(weights.sum(axis=1), 1.0) and (weights >= -1e-9).all()
     points = np.einsum("mk,mkd->md", weights, triangles[owner])
+    for t, length in ((1, 0.02), (2, 0.005)):
+        along = points[owner == t]
+        centre = (shares[owner == t, None] * along).sum(axis=0) / area[t]
+        np.testing.assert_allclose(centre, triangles[t].mean(axis=0), rtol=0, atol=2e-5)
+        extent = np.ptp(along[:, :2], axis=0).max()
+        assert 0.8 * length <= extent <= length
     inside = points[owner == 0]
     x, y = inside[:, 0] - 0.0003, inside[:, 1] - 0.0004
     assert (x >= 0).all() and (y >= 0).all() and (x / 0.01 + y / 0.02 <= 1 + 1e-9).all()

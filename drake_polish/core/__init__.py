@@ -14,6 +14,7 @@
     servo            the joint servo's calibration
     spectrum         the force's spectral statistics (recordings and runs alike)
     preston          removal by Preston's law on a grid
+    preston_kernel   preston's patch update compiled (numba), the numpy one its reference
     tif              a pass's profile and the spacing of parallel passes that sums it flat
     path_timing      a path's speed profile
     feed_profile     a path's clock at a feed that varies along it

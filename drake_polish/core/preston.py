@@ -1,4 +1,4 @@
-"""Preston's law on a grid (numpy only): the depth a contact patch removes, deposited on the
+"""Preston's law on a grid (numpy): the depth a contact patch removes, deposited on the
 cells it covers.
 
     ḣ = k_p · p · |v_t|      (depth rate along the normal, m/s; k_p in m²/N, p in Pa,
@@ -12,9 +12,12 @@ k_p·p·|v_t(point)|·(area share)·dt lands on the grid over the point's own sq
 lattice's pitch wide), shared by area among the cells it overlaps: the grid neither
 creates nor loses material (a point past the grid's edge lands in the edge cell), and a
 pressure or sliding speed that varies over a face (a spinning pad) is resolved within it.
-(A lattice per triangle, fine enough for its longest edge, put tens of thousands of points
-into the slivers a box mesh clipped by the face makes; the face's own lattice needs about
-two thousand.)
+A triangle that holds no lattice point (a sliver) is sampled along its longest edge, a
+point per lattice spacing, weighted by its width (sliver_samples). (A lattice per
+triangle, fine enough for its longest edge, put tens of thousands of points into the
+slivers a box mesh clipped by the face makes; the face's own lattice needs about two
+thousand.) patch_update is the whole of one patch's update, the reference of the compiled
+core.preston_kernel.
 """
 
 import dataclasses
@@ -70,10 +73,18 @@ def scan_rows(plane_xy: np.ndarray, lattice: FaceLattice, det: np.ndarray = None
     caller has it."""
     h, n = lattice.pitch, lattice.n
     U = (plane_xy - lattice.first) / h  # lattice units: the points at 0 .. n-1
-    Uy = U[..., 1]
+    # Per triangle and edge (corner c to the next): x and y at c, y at the next, and the
+    # edge's run in x and y. Reductions over the three corners are written column by
+    # column: numpy's reduction along a short axis costs tens of ns per row.
+    X, Y = U[..., 0], U[..., 1]
+    edges = np.empty((len(U), 5, 3))
+    edges[:, 0], edges[:, 1] = X, Y
+    edges[:, 2] = Y[:, (1, 2, 0)]
+    np.subtract(X[:, (1, 2, 0)], X, out=edges[:, 3])
+    np.subtract(edges[:, 2], Y, out=edges[:, 4])
     extent = np.empty((2, len(U)))
-    np.min(Uy, axis=1, out=extent[0])
-    np.max(Uy, axis=1, out=extent[1])
+    np.minimum(np.minimum(Y[:, 0], Y[:, 1], out=extent[0]), Y[:, 2], out=extent[0])
+    np.maximum(np.maximum(Y[:, 0], Y[:, 1], out=extent[1]), Y[:, 2], out=extent[1])
     j0, j1 = np.minimum(np.maximum(np.ceil(extent), 0), n).astype(int)
     # A triangle seen edge on (or degenerate) holds no point: its rounding could put one
     # on its line.
@@ -84,16 +95,15 @@ def scan_rows(plane_xy: np.ndarray, lattice: FaceLattice, det: np.ndarray = None
     tri = np.repeat(np.arange(len(U)), rows)
     j = np.repeat(j0 - (np.cumsum(rows) - rows), rows) + np.arange(len(tri))
     # Each row's span in x: where it crosses the triangle's edges (half open in y).
-    P = U[tri]
-    Q = P[:, (1, 2, 0)]  # each corner's next
+    P0, P1, Q1, D0, D1 = np.take(edges, tri, axis=0).transpose(1, 0, 2)
     y = j[:, None].astype(float)
-    P0, P1, Q0, Q1 = P[..., 0], P[..., 1], Q[..., 0], Q[..., 1]
     # Half open in y: P1 <= y < Q1 or Q1 <= y < P1, i.e. one end at or below y.
     crosses = (P1 <= y) != (Q1 <= y)
-    x = P0 + (y - P1) * (Q0 - P0) / np.where(crosses, Q1 - P1, 1.0)
+    x = P0 + (y - P1) * D0 / np.where(crosses, D1, 1.0)
+    low, high = np.where(crosses, x, np.inf), np.where(crosses, x, -np.inf)
     ends = np.empty((2, len(tri)))
-    np.min(np.where(crosses, x, np.inf), axis=1, out=ends[0])
-    np.max(np.where(crosses, x, -np.inf), axis=1, out=ends[1])
+    np.minimum(np.minimum(low[:, 0], low[:, 1], out=ends[0]), low[:, 2], out=ends[0])
+    np.maximum(np.maximum(high[:, 0], high[:, 1], out=ends[1]), high[:, 2], out=ends[1])
     ends = np.minimum(np.maximum(np.ceil(ends), 0), n)
     i0, i1 = np.where(np.isfinite(ends), ends, 0).astype(int)
     return tri, j, i0, np.maximum(i1 - i0, 0)
@@ -109,9 +119,10 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     row by row (scan lines, half open in x and y, so that a point on an edge two triangles
     share goes to one of them); the sampled triangles' area is shared equally by their
     points (a symmetric patch deposits symmetrically), and a triangle that holds none (a
-    sliver, or a strip of the face's side seen edge on) is sampled at its centroid with all
-    of its area: the shares sum to the patch's area exactly. area: the triangles' areas
-    [t] if the caller has them (m²)."""
+    sliver, or a strip of the face's side seen edge on) is sampled along its longest edge
+    (sliver_samples; at its centroid if that edge is no longer than the lattice's pitch)
+    with all of its area: the shares sum to the patch's area exactly. area: the
+    triangles' areas [t] if the caller has them (m²)."""
     count = len(triangles)
     if count == 0:
         return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
@@ -132,13 +143,93 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     b1 = (dx * e2[:, 1] - dy * e2[:, 0]) / det
     b2 = (e1[:, 0] * dy - e1[:, 1] * dx) / det
     held = np.bincount(owner, minlength=count)
-    empty = np.flatnonzero(held == 0)
-    owners = np.concatenate([owner, empty])
+    empty_owner, empty_bary, empty_fraction = empty_samples(
+        triangles, plane_xy, np.flatnonzero(held == 0), h)
+    owners = np.concatenate([owner, empty_owner])
     weights = np.concatenate([np.column_stack([1.0 - b1 - b2, b1, b2]),
-                              np.full((len(empty), 3), 1.0 / 3.0)])
+                              np.where(np.isnan(empty_bary), 1.0 / 3.0, empty_bary)])
     sampled = float(area[held > 0].sum())
-    shares = np.concatenate([np.full(len(owner), sampled / max(len(owner), 1)), area[empty]])
+    shares = np.concatenate([np.full(len(owner), sampled / max(len(owner), 1)),
+                             area[empty_owner] * empty_fraction])
     return owners, weights, shares
+
+
+SLIVER_SAMPLES_MAX = 128  # samples along one sliver at most (a face's diagonal / 0.5 mm)
+
+
+def sliver_samples(corners, plane, pitch, bary, fraction) -> int:
+    """Where a triangle that holds no lattice point is sampled: k points along its longest
+    edge, (i + 1/2)/k of the way, each half way across the triangle there, weighted by the
+    triangle's width there (its area's distribution along the edge), k the edge's length on
+    the face's plane over the lattice's pitch, rounded up. Returns k, having written the
+    points' barycentric weights into bary [k, 3] and their shares of the area (summing to
+    1) into fraction [k]; k = 1 (nothing written): the centroid, for a triangle no longer
+    than the pitch.
+
+    Why: a sliver the lattice misses (a thin strip of a coarse part's mesh under the face,
+    or the face's side seen edge on) put whole at its centroid is a spot that a moving tool
+    draws into a line along its pass. corners [3, 3]: the triangle (m, any frame: the
+    widths are taken there); plane [3, 2]: the same corners on the face's plane. Scalar
+    code: core.preston_kernel compiles this same function."""
+    longest, a = -1.0, 0
+    for e in range(3):
+        f = (e + 1) % 3
+        d0 = corners[f, 0] - corners[e, 0]
+        d1 = corners[f, 1] - corners[e, 1]
+        d2 = corners[f, 2] - corners[e, 2]
+        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if length > longest:
+            longest, a = length, e
+    b, c = (a + 1) % 3, (a + 2) % 3
+    on_plane = math.hypot(plane[b, 0] - plane[a, 0], plane[b, 1] - plane[a, 1])
+    k = min(int(math.ceil(on_plane / pitch)), SLIVER_SAMPLES_MAX, bary.shape[0])
+    if k <= 1 or not longest > 0:
+        return 1
+    L = longest
+    u0, u1, u2 = ((corners[b, 0] - corners[a, 0]) / L, (corners[b, 1] - corners[a, 1]) / L,
+                  (corners[b, 2] - corners[a, 2]) / L)
+    w0, w1, w2 = (corners[c, 0] - corners[a, 0], corners[c, 1] - corners[a, 1],
+                  corners[c, 2] - corners[a, 2])
+    along = w0 * u0 + w1 * u1 + w2 * u2
+    foot = min(max(along, 0.0), L)
+    r0, r1, r2 = w0 - along * u0, w1 - along * u1, w2 - along * u2
+    height = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    total = 0.0
+    for i in range(k):
+        s = (i + 0.5) * L / k
+        bary[i, 0] = 0.0
+        bary[i, 1] = 0.0
+        bary[i, 2] = 0.0
+        # Half way between the longest edge's point and the other edge's at s.
+        bary[i, a] += 0.5 * (1.0 - s / L)
+        bary[i, b] += 0.5 * s / L
+        if s <= foot:
+            g = s / foot
+            bary[i, a] += 0.5 * (1.0 - g)
+        else:
+            g = (L - s) / (L - foot)
+            bary[i, b] += 0.5 * (1.0 - g)
+        bary[i, c] += 0.5 * g
+        fraction[i] = height * g
+        total += fraction[i]
+    for i in range(k):
+        fraction[i] = fraction[i] / total if total > 0 else 1.0 / k
+    return k
+
+
+def empty_samples(triangles, plane_xy, empty, pitch):
+    """sliver_samples of the triangles `empty`: (each sample's triangle [e], its barycentric
+    weights [e, 3], NaN for a centroid, its share of its triangle's area [e])."""
+    owners, barys, fractions = [], [], []
+    bary, fraction = np.empty((SLIVER_SAMPLES_MAX, 3)), np.empty(SLIVER_SAMPLES_MAX)
+    for t in empty:
+        k = sliver_samples(triangles[t], plane_xy[t], pitch, bary, fraction)
+        owners.append(np.full(k, t))
+        barys.append(bary[:k].copy() if k > 1 else np.full((1, 3), np.nan))
+        fractions.append(fraction[:k].copy() if k > 1 else np.ones(1))
+    if not owners:
+        return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros(0)
+    return np.concatenate(owners), np.concatenate(barys), np.concatenate(fractions)
 
 
 class PatchSampler:
@@ -166,12 +257,13 @@ class PatchSampler:
         self._buffer = np.empty(0)
 
     def sample(self, plane_xy: np.ndarray, values: np.ndarray, area: np.ndarray,
-               share_row: int) -> np.ndarray:
+               share_row: int, corners: np.ndarray) -> np.ndarray:
         """The values at the samples [c, m] (a view of a buffer the next call reuses).
 
         plane_xy [t, 3, 2]: the corners on the face's plane (m); values [t, 3, c]: c
         quantities at the corners; area [t] (m²); row `share_row` of the result comes
-        multiplied by each sample's area share (patch_samples's shares)."""
+        multiplied by each sample's area share (patch_samples's shares); corners [t, 3, 3]:
+        the triangles (for the slivers' samples, sliver_samples)."""
         count, quantities = values.shape[0], values.shape[2]
         n = self.lattice.n
         a = plane_xy[:, 0]
@@ -181,15 +273,16 @@ class PatchSampler:
         ends = np.cumsum(span)
         m = int(ends[-1]) if len(ends) else 0
         held = np.bincount(tri, span, minlength=count)
-        empty = np.flatnonzero(held == 0)
+        empty, bary, fraction = empty_samples(corners, plane_xy, np.flatnonzero(held == 0),
+                                              self.lattice.pitch)
         arange = self._arange[:m] if m <= len(self._arange) else np.arange(m)
         owner = np.concatenate((np.repeat(tri, span), count + np.arange(len(empty))))
         point = np.concatenate((np.repeat(j * n + i0 - (ends - span), span) + arange,
                                 np.full(len(empty), n * n)))
-        table = _affine_coefficients(a, e1, e2, det, values, empty)
+        table = _affine_coefficients(a, e1, e2, det, values, empty, bary)
         share = float(area[held > 0].sum()) / max(m, 1)
         table[:count, :, share_row] *= share
-        table[count:, 0, share_row] *= area[empty]
+        table[count:, 0, share_row] *= area[empty] * fraction
         size = len(owner)
         if self._buffer.size < 3 * quantities * size:
             self._buffer = np.empty(3 * quantities * size + 4096)
@@ -203,10 +296,11 @@ class PatchSampler:
         return q
 
 
-def _affine_coefficients(a, e1, e2, det, values, empty) -> np.ndarray:
+def _affine_coefficients(a, e1, e2, det, values, empty, bary) -> np.ndarray:
     """[t + e, 3, c]: each triangle's (q0, qx, qy) of q(x, y) = q0 + qx·x + qy·y through
-    its corners' values (a: corner 0, e1, e2: the edges from it, on the plane), then each
-    empty one's centroid value (q0 alone)."""
+    its corners' values (a: corner 0, e1, e2: the edges from it, on the plane), then the
+    value at each sample of an empty one (q0 alone): at the barycentric weights bary [e,
+    3], or its centroid's where they are NaN (empty_samples)."""
     count = len(values)
     # The barycentric (b1, b2) of a point d from corner 0 are K·d, K = adj([e1 e2]) / det;
     # q = q_corner0 + b1·(q1 - q0) + b2·(q2 - q0).
@@ -218,7 +312,66 @@ def _affine_coefficients(a, e1, e2, det, values, empty) -> np.ndarray:
     np.matmul(K, values[:, 1:] - values[:, :1], out=gradient)
     table[:count, 0] = values[:, 0] - (a[:, None] @ gradient)[:, 0]
     table[count:, 0] = values[empty].sum(axis=1) / 3.0
+    along = ~np.isnan(bary[:, 0])
+    if along.any():
+        table[count:, 0][along] = np.einsum("ec,ecq->eq", bary[along], values[empty[along]])
     return table
+
+
+def patch_update(local: np.ndarray, pressure: np.ndarray, affine: np.ndarray, kdt: float,
+                 sampler: PatchSampler, spread: float, volume: np.ndarray):
+    """One patch sampled and deposited (RemovalAccumulator's update): (the volume deposited
+    (m³), the pressure field's normal force (N), Σ p·A·|v_t| over the triangles at their
+    centroids (N·m/s: times k_p, the volume rate a uniformly sliding patch deposits)).
+
+    local [t, 3, 3]: the triangles' corners in the TCP frame (the face's plane is its x,
+    y); pressure [t, 3] at the corners (Pa); affine [4, 5]: a point r's cell and velocity
+    against the part as [r, 1] times it; kdt: k_p·dt (m²·s/N); spread: the lattice's pitch
+    in cells; volume [ny, nx] (m³), added to in place. core.preston_kernel.patch_update is
+    the same, compiled; this is its reference and its fallback."""
+    # Each triangle's normal (its sign does not matter: only the normal component of the
+    # velocity is removed) and area.
+    cross = _cross_rows(local[:, 1] - local[:, 0], local[:, 2] - local[:, 0])
+    double_area = _row_norms(cross)
+    normals = cross / np.where(double_area > 0, double_area, 1.0)[:, None]
+    area = 0.5 * double_area
+    # What a sample needs, at the corners, interpolated at the samples together: its cell
+    # (part frame), k_p·p·dt (times its area share) and its sliding velocity. The velocity
+    # is affine in the point and its tangential part linear in it, so the corners'
+    # interpolate is the sample's own.
+    count = len(local)
+    values = np.empty((count, 3, 6))
+    mapped = local.reshape(-1, 3) @ affine[:3]
+    mapped += affine[3]
+    values[..., :5] = mapped.reshape(count, 3, 5)
+    values[..., 5] = kdt * pressure
+    sliding = values[..., 2:5]
+    sliding -= np.einsum("tcj,tj->tc", sliding, normals)[..., None] * normals[:, None]
+    sampled = sampler.sample(local[..., :2], values, area, share_row=5, corners=local)
+    amounts = np.sqrt(np.einsum("ij,ij->j", sampled[2:5], sampled[2:5]))
+    amounts *= sampled[5]
+    # Each sample over its lattice square, shared by area among the cells it overlaps.
+    deposit_cells(volume, sampled[:2], amounts, spread)
+    # The triangles' own sum, evaluated at their centroids (the pressure is linear over
+    # each): what the deposit must conserve for a patch whose sliding speed is uniform.
+    p_c = pressure.sum(axis=1) / 3.0
+    speed_c = _row_norms(sliding.sum(axis=1) / 3.0)
+    return (float(amounts.sum()), float(np.dot(p_c, area)),
+            float(np.dot(p_c * area, speed_c)))
+
+
+def _cross_rows(a, b) -> np.ndarray:
+    """Row-wise a x b of [n, 3] arrays (np.cross's generality costs more here)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _row_norms(a) -> np.ndarray:
+    """The rows' Euclidean norms (as np.linalg.norm(a, axis=1) computes them)."""
+    return np.sqrt((a * a).sum(axis=1))
 
 
 def pad_velocity(kind: str, rpm: float, eccentricity: float, t: float, r_T: np.ndarray):

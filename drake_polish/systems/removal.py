@@ -10,7 +10,8 @@ the part's (both bodies' spatial velocities), plus the pad's own kinematic motio
 orbital; the friction torque a spinning pad would put on the wrist is not modelled), less
 its component along the face normal. Preston's law then removes k_p·p·|v_t| of depth per
 second there; core.preston deposits it on the part's grid, over the cells each face
-covers. The patch found at a sample is carried over the sample period.
+covers (compiled by numba where it is installed: core.preston_kernel). The patch found at
+a sample is carried over the sample period.
 
 Input ports: contact_results, body_poses, body_spatial_velocities (the plant's),
 query_object (SceneGraph's; read only when the plant's contact model is point contact).
@@ -34,8 +35,9 @@ from pydrake.multibody.plant import ContactModel, ContactResults
 from pydrake.systems.framework import EventStatus
 
 from drake_polish.cell import TOOL_FACE_SIDE
-from drake_polish.core.preston import (TOOL_MOTIONS, PatchSampler, deposit_cells,
-                                       face_lattice, pad_velocity)
+from drake_polish.core import preston_kernel
+from drake_polish.core.preston import (TOOL_MOTIONS, PatchSampler, face_lattice,
+                                       pad_velocity, patch_update)
 from drake_polish.systems.dwell_config import DwellPlanConfig, TargetConfig
 from drake_polish.errors import ConfigError, prefixed, require
 from drake_polish.systems.timing import ProfiledLeafSystem
@@ -233,41 +235,18 @@ class RemovalAccumulator(ProfiledLeafSystem):
         R_WT, p_WT = X_WT.rotation().matrix(), X_WT.translation()
         # The corners in the TCP frame: the face's plane is its x, y.
         local = (triangles - p_WT) @ R_WT
-        # Each triangle's normal (its sign does not matter: only the normal component of
-        # the velocity is removed) and area.
-        cross = _cross_rows(local[:, 1] - local[:, 0], local[:, 2] - local[:, 0])
-        double_area = _row_norms(cross)
-        normals = cross / np.where(double_area > 0, double_area, 1.0)[:, None]
-        area = 0.5 * double_area
-        # What a sample needs, at the corners, interpolated at the samples together: its
-        # cell (part frame), k_p·p·dt (times its area share) and its sliding velocity. The
-        # velocity is affine in the point and its tangential part linear in it, so the
-        # corners' interpolate is the sample's own.
-        count = len(triangles)
-        values = np.empty((count, 3, 6))
         affine = self._affine_map(poses, self._velocities.Eval(context), X_WT,
                                   context.get_time())
-        mapped = local.reshape(-1, 3) @ affine[:3]
-        mapped += affine[3]
-        values[..., :5] = mapped.reshape(count, 3, 5)
-        values[..., 5] = (self._k * self._dt) * tri_pressure
-        sliding = values[..., 2:5]
-        sliding -= np.einsum("tcj,tj->tc", sliding, normals)[..., None] * normals[:, None]
-        sampled = self._sampler.sample(local[..., :2], values, area, share_row=5)
-        amounts = np.sqrt(np.einsum("ij,ij->j", sampled[2:5], sampled[2:5]))
-        amounts *= sampled[5]
-        grid = self._grid
-        # Each sample over its lattice square, shared by area among the cells it overlaps.
-        deposit_cells(x[:self._size].reshape(grid.ny, grid.nx), sampled[:2], amounts,
-                      self._sampler.lattice.pitch / grid.cell)
-        # The triangles' own sum, evaluated at their centroids (the pressure is linear over
-        # each): what the deposit must conserve for a patch whose sliding speed is uniform.
-        p_c = tri_pressure.sum(axis=1) / 3.0
-        speed_c = _row_norms(sliding.sum(axis=1) / 3.0)
-        force = float(np.dot(p_c, area))
-        face_volume = self._k * float(np.dot(p_c * area, speed_c))
+        # Sampled at the face's lattice and deposited: compiled where numba is, else in
+        # numpy (core.preston.patch_update, the reference; the same map to rounding).
+        update = (preston_kernel.patch_update if preston_kernel.available()
+                  else patch_update)
+        total, force, face_volume = update(
+            local, tri_pressure, affine, self._k * self._dt, self._sampler,
+            self._sampler.lattice.pitch / self._grid.cell,
+            x[:self._size].reshape(self._grid.ny, self._grid.nx))
+        face_volume *= self._k
         totals = x[self._size:self._size + len(TOTALS)]
-        total = amounts.sum()
         totals += [total, face_volume * self._dt, force * self._dt, self._dt]
         x[-2:] = [total / self._dt, force]
         return EventStatus.Succeeded()
@@ -301,20 +280,6 @@ class RemovalAccumulator(ProfiledLeafSystem):
         out[3, :2] = X_PT.translation()[:2] - self._corner
         out[:, :2] /= grid.cell
         return out
-
-
-def _cross_rows(a, b) -> np.ndarray:
-    """Row-wise a x b of [n, 3] arrays (np.cross's generality costs more here)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
-def _row_norms(a) -> np.ndarray:
-    """The rows' Euclidean norms (as np.linalg.norm(a, axis=1) computes them)."""
-    return np.sqrt((a * a).sum(axis=1))
 
 
 def _triangles(surface, fans=None):
