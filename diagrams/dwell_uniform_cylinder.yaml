@@ -14,8 +14,10 @@
 # 5 and 2.5 mm left 13.2, 7.7, 7.4 and 7.4 % (the chosen iterations); 5 mm is within 0.1
 # point of 2.5 mm at every iteration and 0.6 below the <= 8 % target, and with the map
 # sampled at a lattice four times finer its constant-press map is within 2.2 % of 2.5 mm's
-# cell by cell (10 mm: 4.3 %). The lattice as shipped adds about two points here (the
-# first plan 7.5 %, at the finer lattice 5.3 %). Its three iterations took 6.7 min against
+# cell by cell (10 mm: 4.3 %). The lattice as shipped added about two points here (the
+# first plan 7.5 %, at the finer lattice 5.3 %); since a sliver the lattice misses is
+# sampled along its length, not at its centroid, the plan leaves 6.8 % (the grid study's
+# figures are of the centroids). Its three iterations took 6.7 min against
 # 5.3 at 20 mm (two simulations on two cores; 75 s each, before the runs ended with their
 # paths). Along the axis the grid stays the default
 # 100 mm: the cylinder is straight there.

@@ -15,7 +15,8 @@ end; `--compare` checks it against a saved one, cell by cell, at 1e-9 relative (
 map's largest cell), and exits 1 if it differs. `--replay N` instead keeps the diagram's
 context every second from `--from` on and runs the map's update on each N times over
 (its reads then cached): the median over the contexts of each one's fastest, in CPU time
-(the least disturbed by other work on the machine).
+(the least disturbed by other work on the machine). With DRAKE_POLISH_REMOVAL_KERNEL=numpy in
+the environment it times the numpy update instead of the compiled one (core.preston_kernel).
 """
 
 import argparse
