@@ -134,7 +134,8 @@ def test_a_rotary_pads_feed_plan_holds_its_bounds_and_rates(lever):
 
 
 @pytest.mark.parametrize("name", ["dwell_uniform_orbital_flat", "dwell_uniform_cylinder",
-                                  "dwell_uniform_stl_panel"])
+                                  "dwell_uniform_stl_panel",
+                                  "dwell_uniform_orbital_crossed_flat"])
 def test_the_shipped_uniform_plans_on_the_feed_and_the_curved_parts_are_sane(name):
     """The model's first plan of each: its lever's bounds and rates held, the ends at the
     scenario's press and feed, the predicted mean within 1 % of the target and its
