@@ -84,6 +84,7 @@ from drake_polish.model_paths import CELL_DIRECTIVES
 from drake_polish.part import part_model_file
 from drake_polish.station_config import StationConfig
 from drake_polish.station_prepare import PreparedStation, prepare_station
+from drake_polish.station_tool import apply_tool_pad
 from drake_polish.station_servo import (AddJointFrictionActuators, AddJointServo,
                                         joint_pd_gains, servo_lag_frequencies)
 from drake_polish.systems.ft_sensor import (ForceTorqueSensor, ForceTorqueSensorConfig,
@@ -114,6 +115,8 @@ def MakePolishingStation(config: StationConfig = StationConfig(), meshcat=None,
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(config.plant, builder)
     load_station_cell(plant, config, prepared)
+    apply_tool_pad(plant, scene_graph, plant.GetBodyByName(
+        "tool", plant.GetModelInstanceByName(TOOL_MODEL)), config.tool)
     arm = plant.GetModelInstanceByName(ARM_MODEL)
     arm_plant = MakeArmPlant()
     joints = arm_joints(arm_plant)

@@ -17,6 +17,7 @@ from drake_polish.core.dh import SAWYER_Q0
 from drake_polish.errors import ConfigError, prefixed, require
 from drake_polish.part import FACETS_PER_RADIUS, PartConfig, part_surface, rest_height
 from drake_polish.start import StartConfig
+from drake_polish.station_tool import ToolConfig
 from drake_polish.systems.ft_sensor import ForceTorqueSensorConfig
 from drake_polish.systems.plate_support import PlateSupportConfig
 
@@ -142,6 +143,8 @@ class StationConfig:
         start: where the tool starts: checked before every run, or computed
             (StartConfig; drake_polish.start).
         part: the part: the flat plate, or a curved shell (PartConfig; drake_polish.part).
+        tool: the tool's face: rigid, or a compliant pad (ToolConfig;
+            drake_polish.station_tool).
         profile: the station profile the values start from, a shipped name
             (diagrams/stations/<name>.yaml) or a .yaml file; empty: the defaults here. It is
             applied when scenario data is loaded (drake_polish.station_profiles: the
@@ -158,6 +161,7 @@ class StationConfig:
     plate_support: PlateSupportConfig = dataclasses.field(default_factory=PlateSupportConfig)
     start: StartConfig = dataclasses.field(default_factory=StartConfig)
     part: PartConfig = dataclasses.field(default_factory=PartConfig)
+    tool: ToolConfig = dataclasses.field(default_factory=ToolConfig)
     profile: str = ""
 
     def surface(self):
@@ -186,7 +190,8 @@ class StationConfig:
         require(len(self.q_initial) == n, "q_initial", list(self.q_initial),
                 f"needs {n} joint angles")
         for key, config in (("servo", self.servo), ("sensor", self.sensor),
-                            ("plate_support", self.plate_support), ("start", self.start)):
+                            ("plate_support", self.plate_support), ("start", self.start),
+                            ("tool", self.tool)):
             with prefixed(key):
                 config.validate(n) if key == "servo" else config.validate()
         with prefixed("part"):

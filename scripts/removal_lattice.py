@@ -6,8 +6,9 @@ runs SCENARIO's first seconds with its removal map (`--removal`) three times: as
 samples (a lattice half a grid cell apart, each point's square shared among the cells it
 overlaps), as it sampled before (the lattice that tiled the face, side/n apart with n the
 even count at most half a cell apart: 44 rows 0.977 mm apart on the 43 mm face, each point
-in one cell), and with a lattice four times finer as the reference; then prints each map's L2 difference
-from the reference over the treated cells (where the reference removed more than a tenth
+in one cell, a triangle that holds none at its centroid), and with a lattice four times
+finer as the reference; then prints each map's L2 difference from the reference over the
+treated cells (where the reference removed more than a tenth
 of its largest depth in the region) and its volume's. docs/removal.md, "The face's
 lattice", has what it measured.
 """
@@ -44,6 +45,11 @@ def _run_one(kind: str, scenario: str, duration: float, out: Path):
             def unspread(*args, _update=getattr(module, name)):
                 return _update(*args[:5], 0.0, *args[6:])
             setattr(module, name, unspread)
+
+        # And a triangle the lattice misses whole at its centroid (before it is compiled).
+        def centroid(corners, plane, pitch, bary, fraction):
+            return 1
+        kernel.sliver_samples = preston.sliver_samples = centroid
     elif kind == "fine":
         removal.face_lattice = lambda side, spacing: preston.face_lattice(side, spacing / 4)
     sys.argv = ["drake-polish", "run", scenario, "--removal", "--no-recording",

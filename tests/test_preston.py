@@ -64,7 +64,7 @@ def test_the_sampler_interpolates_what_patch_samples_weights_give():
     sampler = PatchSampler(LATTICE)
     patches = list(_patches(rng, 40))
     # A sliver and a strip seen edge on: sampled along their longest edges, after the
-    # points (20 and 5 samples).
+    # points (21 and 5 samples).
     patches.append(np.array([[[0.0, -0.005], [0.02, -0.005], [0.02, -0.00499]],
                              [[0.0, 0.01], [0.0, 0.015], [0.0, 0.015]],
                              [[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]]]))

@@ -67,9 +67,9 @@ def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
     for t in range(3):
         assert shares[owner == t].sum() == pytest.approx(area[t], rel=1e-12)
     assert np.count_nonzero(owner == 0) == pytest.approx(100, abs=12)  # 1 mm cells, 100 mm²
-    # A sample per 1 mm of the edge's length on the plane (rounded up: one more where the
-    # length's rounding lands past a whole count).
-    assert np.count_nonzero(owner == 1) in (20, 21) and np.count_nonzero(owner == 2) in (5, 6)
+    # A sample per 1 mm of the longest edge's length on the plane, rounded up: the sliver's
+    # is its 20.0000025 mm hypotenuse, the strip's 5 mm.
+    assert np.count_nonzero(owner == 1) == 21 and np.count_nonzero(owner == 2) == 5
     assert np.allclose(weights.sum(axis=1), 1.0) and (weights >= -1e-9).all()
     points = np.einsum("mk,mkd->md", weights, triangles[owner])
     for t, length in ((1, 0.02), (2, 0.005)):
@@ -77,7 +77,7 @@ def test_the_face_lattice_shares_each_triangle_and_keeps_the_patchs_area():
         centre = (shares[owner == t, None] * along).sum(axis=0) / area[t]
         np.testing.assert_allclose(centre, triangles[t].mean(axis=0), rtol=0, atol=2e-5)
         extent = np.ptp(along[:, :2], axis=0).max()
-        assert 0.8 * length <= extent <= length
+        assert 0.7 * length <= extent <= length  # the end strips' centres are inside them
     inside = points[owner == 0]
     x, y = inside[:, 0] - 0.0003, inside[:, 1] - 0.0004
     assert (x >= 0).all() and (y >= 0).all() and (x / 0.01 + y / 0.02 <= 1 + 1e-9).all()

@@ -25,6 +25,9 @@ import math
 
 import numpy as np
 
+# Defined beside the compiled update, so that its disk cache follows their source.
+from drake_polish.core.preston_kernel import sliver_bound, sliver_samples
+
 TOOL_MOTIONS = ("none", "rotary", "orbital")
 
 
@@ -144,7 +147,7 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     b2 = (e1[:, 0] * dy - e1[:, 1] * dx) / det
     held = np.bincount(owner, minlength=count)
     empty_owner, empty_bary, empty_fraction = empty_samples(
-        triangles, plane_xy, np.flatnonzero(held == 0), h)
+        triangles, plane_xy, np.flatnonzero(held == 0), lattice)
     owners = np.concatenate([owner, empty_owner])
     weights = np.concatenate([np.column_stack([1.0 - b1 - b2, b1, b2]),
                               np.where(np.isnan(empty_bary), 1.0 / 3.0, empty_bary)])
@@ -154,76 +157,16 @@ def patch_samples(triangles: np.ndarray, plane_xy: np.ndarray, lattice: FaceLatt
     return owners, weights, shares
 
 
-SLIVER_SAMPLES_MAX = 128  # samples along one sliver at most (a face's diagonal / 0.5 mm)
-
-
-def sliver_samples(corners, plane, pitch, bary, fraction) -> int:
-    """Where a triangle that holds no lattice point is sampled: k points along its longest
-    edge, (i + 1/2)/k of the way, each half way across the triangle there, weighted by the
-    triangle's width there (its area's distribution along the edge), k the edge's length on
-    the face's plane over the lattice's pitch, rounded up. Returns k, having written the
-    points' barycentric weights into bary [k, 3] and their shares of the area (summing to
-    1) into fraction [k]; k = 1 (nothing written): the centroid, for a triangle no longer
-    than the pitch.
-
-    Why: a sliver the lattice misses (a thin strip of a coarse part's mesh under the face,
-    or the face's side seen edge on) put whole at its centroid is a spot that a moving tool
-    draws into a line along its pass. corners [3, 3]: the triangle (m, any frame: the
-    widths are taken there); plane [3, 2]: the same corners on the face's plane. Scalar
-    code: core.preston_kernel compiles this same function."""
-    longest, a = -1.0, 0
-    for e in range(3):
-        f = (e + 1) % 3
-        d0 = corners[f, 0] - corners[e, 0]
-        d1 = corners[f, 1] - corners[e, 1]
-        d2 = corners[f, 2] - corners[e, 2]
-        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        if length > longest:
-            longest, a = length, e
-    b, c = (a + 1) % 3, (a + 2) % 3
-    on_plane = math.hypot(plane[b, 0] - plane[a, 0], plane[b, 1] - plane[a, 1])
-    k = min(int(math.ceil(on_plane / pitch)), SLIVER_SAMPLES_MAX, bary.shape[0])
-    if k <= 1 or not longest > 0:
-        return 1
-    L = longest
-    u0, u1, u2 = ((corners[b, 0] - corners[a, 0]) / L, (corners[b, 1] - corners[a, 1]) / L,
-                  (corners[b, 2] - corners[a, 2]) / L)
-    w0, w1, w2 = (corners[c, 0] - corners[a, 0], corners[c, 1] - corners[a, 1],
-                  corners[c, 2] - corners[a, 2])
-    along = w0 * u0 + w1 * u1 + w2 * u2
-    foot = min(max(along, 0.0), L)
-    r0, r1, r2 = w0 - along * u0, w1 - along * u1, w2 - along * u2
-    height = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-    total = 0.0
-    for i in range(k):
-        s = (i + 0.5) * L / k
-        bary[i, 0] = 0.0
-        bary[i, 1] = 0.0
-        bary[i, 2] = 0.0
-        # Half way between the longest edge's point and the other edge's at s.
-        bary[i, a] += 0.5 * (1.0 - s / L)
-        bary[i, b] += 0.5 * s / L
-        if s <= foot:
-            g = s / foot
-            bary[i, a] += 0.5 * (1.0 - g)
-        else:
-            g = (L - s) / (L - foot)
-            bary[i, b] += 0.5 * (1.0 - g)
-        bary[i, c] += 0.5 * g
-        fraction[i] = height * g
-        total += fraction[i]
-    for i in range(k):
-        fraction[i] = fraction[i] / total if total > 0 else 1.0 / k
-    return k
-
-
-def empty_samples(triangles, plane_xy, empty, pitch):
-    """sliver_samples of the triangles `empty`: (each sample's triangle [e], its barycentric
-    weights [e, 3], NaN for a centroid, its share of its triangle's area [e])."""
+def empty_samples(triangles, plane_xy, empty, lattice):
+    """sliver_samples of the triangles `empty` (core.preston_kernel): (each sample's triangle
+    [e], its barycentric weights [e, 3], NaN for a centroid, its share of its triangle's
+    area [e]). A Python loop over the slivers: the numpy path's (the compiled update runs
+    the same function compiled)."""
     owners, barys, fractions = [], [], []
-    bary, fraction = np.empty((SLIVER_SAMPLES_MAX, 3)), np.empty(SLIVER_SAMPLES_MAX)
+    most = sliver_bound(lattice.n)
+    bary, fraction = np.empty((most, 3)), np.empty(most)
     for t in empty:
-        k = sliver_samples(triangles[t], plane_xy[t], pitch, bary, fraction)
+        k = sliver_samples(triangles[t], plane_xy[t], lattice.pitch, bary, fraction)
         owners.append(np.full(k, t))
         barys.append(bary[:k].copy() if k > 1 else np.full((1, 3), np.nan))
         fractions.append(fraction[:k].copy() if k > 1 else np.ones(1))
@@ -274,7 +217,7 @@ class PatchSampler:
         m = int(ends[-1]) if len(ends) else 0
         held = np.bincount(tri, span, minlength=count)
         empty, bary, fraction = empty_samples(corners, plane_xy, np.flatnonzero(held == 0),
-                                              self.lattice.pitch)
+                                              self.lattice)
         arange = self._arange[:m] if m <= len(self._arange) else np.arange(m)
         owner = np.concatenate((np.repeat(tri, span), count + np.arange(len(empty))))
         point = np.concatenate((np.repeat(j * n + i0 - (ends - span), span) + arange,
@@ -329,6 +272,8 @@ def patch_update(local: np.ndarray, pressure: np.ndarray, affine: np.ndarray, kd
     against the part as [r, 1] times it; kdt: k_p·dt (m²·s/N); spread: the lattice's pitch
     in cells; volume [ny, nx] (m³), added to in place. core.preston_kernel.patch_update is
     the same, compiled; this is its reference and its fallback."""
+    if len(local) == 0:  # as the compiled update: nothing deposited
+        return 0.0, 0.0, 0.0
     # Each triangle's normal (its sign does not matter: only the normal component of the
     # velocity is removed) and area.
     cross = _cross_rows(local[:, 1] - local[:, 0], local[:, 2] - local[:, 0])

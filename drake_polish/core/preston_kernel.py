@@ -1,39 +1,125 @@
-"""The removal map's sample of one contact patch, compiled (numba): core.preston's scan,
-interpolation and deposit in one loop over the lattice's points.
+"""The removal map's update of one contact patch, compiled (numba): core.preston's scan,
+interpolation and deposit in one loop over the lattice's points, and the slivers' samples.
 
-It computes what PatchSampler.sample, the amounts and deposit_cells compute together in
-RemovalAccumulator's update (the same points, the same arithmetic per point), without their
-fifty-odd numpy calls per patch, which cost more than the arithmetic on a patch of a few
-dozen triangles and two thousand points. The sums run in another order (point by point
-rather than per cell in numpy's order), so the map agrees with the numpy path to rounding,
-not to the bit: tests/test_preston_kernel.py checks it at 1e-12 of the largest cell on
-random patches, and scripts/removal_update_bench.py --compare on whole runs.
+core.preston.patch_update is the numpy reference (the same points, the same arithmetic per
+point), made of some fifty numpy calls per patch that cost more than the arithmetic on a
+patch of a few dozen triangles and two thousand points. The sums here run in another order
+(point by point rather than per cell in numpy's order), so the map agrees with numpy's to
+rounding, not to the bit: tests/test_preston_kernel.py checks it at 1e-12 of the largest
+cell on random patches. sliver_samples, which both paths use, is defined here, so that the
+compiled code's disk cache is invalidated when it changes (numba checks a cache against
+the file its functions are defined in).
 
-numba is a dependency; where it cannot be imported (a Python numba does not support yet),
-or with DRAKE_POLISH_REMOVAL_KERNEL=numpy in the environment, the update takes the numpy
-path (`available()` says which).
+numba is a dependency; where it cannot be imported, compile or cache (a numpy it does not
+support, no writable cache directory, a cache file cut short), or with
+DRAKE_POLISH_REMOVAL_KERNEL=numpy in the environment, the update takes the numpy path
+(`available()` says which; a warning says why, once).
 """
 
 import functools
-import importlib.util
 import math
 import os
 import threading
+import warnings
 
 import numpy as np
 
-from drake_polish.core.preston import SLIVER_SAMPLES_MAX, sliver_samples
-
 
 def available() -> bool:
-    """Whether the update uses the compiled sample: numba is installed and not switched off
-    by DRAKE_POLISH_REMOVAL_KERNEL=numpy."""
-    return os.environ.get("DRAKE_POLISH_REMOVAL_KERNEL") != "numpy" and _installed()
+    """Whether the update runs compiled: not switched off by DRAKE_POLISH_REMOVAL_KERNEL=numpy,
+    and the kernel compiled (on the first call: numba's import and the kernel's load from
+    its cache, about a second; compiling it, a few seconds the first time on a machine)."""
+    return os.environ.get("DRAKE_POLISH_REMOVAL_KERNEL") != "numpy" and _compiled() is not None
 
 
-@functools.lru_cache(maxsize=None)
-def _installed() -> bool:
-    return importlib.util.find_spec("numba") is not None
+def sliver_bound(n: int) -> int:
+    """The most samples sliver_samples gives a triangle on a face n lattice spacings wide:
+    its diagonal, √2·n spacings, rounded up, with room to spare."""
+    return 2 * n + 2
+
+
+def sliver_samples(corners, plane, pitch, bary, fraction) -> int:
+    """Where a triangle that holds no lattice point is sampled: k points along its longest
+    edge, one per strip of the edge k-th long, k the edge's length on the face's plane over
+    the lattice's pitch, rounded up. Each point is at its strip's centre of area along the
+    edge, half way across the triangle there, and carries the strip's share of the area
+    (exact: the width is piecewise linear along the edge). Returns k, having written the
+    points' barycentric weights into bary [k, 3] and their shares (summing to 1) into
+    fraction [k]; k = 1 (nothing written): the centroid, for a triangle no longer than the
+    pitch.
+
+    Why: a sliver the lattice misses (a thin strip of a coarse part's mesh under the face,
+    or the face's side seen edge on) put whole at its centroid is a spot that a moving tool
+    draws into a line along its pass. corners [3, 3]: the triangle (m, any frame: the
+    widths are taken there); plane [3, 2]: the same corners on the face's plane; bary and
+    fraction at least sliver_bound(n) long. Scalar code: the numpy path runs it as Python,
+    the compiled update compiled."""
+    longest, a = -1.0, 0
+    for e in range(3):
+        f = (e + 1) % 3
+        d0 = corners[f, 0] - corners[e, 0]
+        d1 = corners[f, 1] - corners[e, 1]
+        d2 = corners[f, 2] - corners[e, 2]
+        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if length > longest:
+            longest, a = length, e
+    b, c = (a + 1) % 3, (a + 2) % 3
+    # sqrt, not hypot: correctly rounded in Python and in the compiled code alike, so that
+    # both count the same samples for an edge a whole number of spacings long.
+    p0, p1 = plane[b, 0] - plane[a, 0], plane[b, 1] - plane[a, 1]
+    k = min(int(math.ceil(math.sqrt(p0 * p0 + p1 * p1) / pitch)), bary.shape[0])
+    if k <= 1 or not longest > 0:
+        return 1
+    L = longest
+    u0, u1, u2 = ((corners[b, 0] - corners[a, 0]) / L, (corners[b, 1] - corners[a, 1]) / L,
+                  (corners[b, 2] - corners[a, 2]) / L)
+    w0, w1, w2 = (corners[c, 0] - corners[a, 0], corners[c, 1] - corners[a, 1],
+                  corners[c, 2] - corners[a, 2])
+    along = w0 * u0 + w1 * u1 + w2 * u2
+    foot = min(max(along, 0.0), L)  # where the third corner stands over the edge
+    r0, r1, r2 = w0 - along * u0, w1 - along * u1, w2 - along * u2
+    height = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    total = 0.0
+    for i in range(k):
+        strip, s = _strip(i * L / k, (i + 1) * L / k, foot, L, height)
+        bary[i, 0] = 0.0
+        bary[i, 1] = 0.0
+        bary[i, 2] = 0.0
+        # Half way between the longest edge's point at s and the other edges' there.
+        bary[i, a] += 0.5 * (1.0 - s / L)
+        bary[i, b] += 0.5 * s / L
+        if s <= foot:
+            g = s / foot
+            bary[i, a] += 0.5 * (1.0 - g)
+        else:
+            g = (L - s) / (L - foot)
+            bary[i, b] += 0.5 * (1.0 - g)
+        bary[i, c] += 0.5 * g
+        fraction[i] = strip
+        total += strip
+    for i in range(k):
+        fraction[i] = fraction[i] / total if total > 0 else 1.0 / k
+    return k
+
+
+def _strip(s0, s1, foot, L, height):
+    """The triangle's area between s0 and s1 along its longest edge (length L, the third
+    corner `height` off it at `foot`), and that area's centre along the edge (the middle
+    where it has none): its width rises linearly to the foot and falls after it."""
+    area, moment = 0.0, 0.0
+    if foot > 0 and min(s1, foot) > s0:  # the width height·s/foot
+        a, m = _linear_piece(s0, min(s1, foot), 0.0, height / foot)
+        area, moment = area + a, moment + m
+    if L > foot and s1 > max(s0, foot):  # the width height·(L - s)/(L - foot)
+        a, m = _linear_piece(max(s0, foot), s1, height * L / (L - foot), -height / (L - foot))
+        area, moment = area + a, moment + m
+    return area, (moment / area if area > 0 else 0.5 * (s0 + s1))
+
+
+def _linear_piece(lo, hi, alpha, beta):
+    """∫ w ds and ∫ s·w ds over [lo, hi] of the width w = alpha + beta·s."""
+    return (alpha * (hi - lo) + beta * (hi * hi - lo * lo) / 2.0,
+            alpha * (hi * hi - lo * lo) / 2.0 + beta * (hi ** 3 - lo ** 3) / 3.0)
 
 
 def _scan(plane_xy, first, pitch, n):
@@ -91,14 +177,14 @@ def _sample_and_deposit(corners, plane_xy, values, area, first, pitch, n, spread
     """Samples a patch at the face's lattice and deposits it: returns the volume deposited.
 
     corners [t, 3, 3]: the triangles (m); plane_xy [t, 3, 2]: the same corners on the face's
-    plane; values [t, 3, 6]: at
-    the corners, the point's cell (u, v: part frame, in cells from the grid's corner), its
-    tangential sliding velocity (3) and k_p·p·dt; area [t] (m²); the lattice's first point,
-    pitch and count (FaceLattice); spread: the pitch in cells; volume [ny, nx], added to in
-    place. As patch_samples: the lattice points inside each triangle, the sampled
-    triangles' area shared equally by their points, a triangle that holds none sampled
-    along its longest edge (sliver_samples) with its whole area; each point's volume
-    k_p·p·|v_t|·share over its square, shared by area among the cells it overlaps."""
+    plane; values [t, 3, 6]: at the corners, the point's cell (u, v: part frame, in cells
+    from the grid's corner), its tangential sliding velocity (3) and k_p·p·dt; area [t]
+    (m²); the lattice's first point, pitch and count (FaceLattice); spread: the pitch in
+    cells; volume [ny, nx], added to in place. As patch_samples: the lattice points inside
+    each triangle, the sampled triangles' area shared equally by their points, a triangle
+    that holds none sampled along its longest edge (sliver_samples) with its whole area;
+    each point's volume k_p·p·|v_t|·share over its square, shared by area among the cells
+    it overlaps."""
     count = plane_xy.shape[0]
     ny, nx = volume.shape
     h = pitch
@@ -117,8 +203,8 @@ def _sample_and_deposit(corners, plane_xy, values, area, first, pitch, n, spread
     qy = np.empty(6)
     q = np.empty(6)
     total = 0.0
-    bary = np.empty((SLIVER_SAMPLES_MAX, 3))
-    fraction = np.empty(SLIVER_SAMPLES_MAX)
+    bary = np.empty((sliver_bound(n), 3))
+    fraction = np.empty(sliver_bound(n))
     for t in range(count):
         if held[t] == 0:
             samples = sliver_samples(corners[t], plane_xy[t], pitch, bary, fraction)
@@ -229,27 +315,54 @@ def _add(volume, i, j, amount, nx, ny):
 
 
 _LOCK = threading.Lock()
+_NAMES = ("sliver_bound", "_linear_piece", "_strip", "sliver_samples", "_add", "_deposit",
+          "_scan", "_sample_and_deposit", "_patch_update")
+_PYTHON = {}  # their Python definitions, compiled in their place (and restored on failure)
 
 
 @functools.lru_cache(maxsize=None)
 def _compiled():
-    """The kernel, compiled on first use (a few seconds, then cached on disk beside this
-    file, or in numba's cache directory where that is not writable). The functions are
-    compiled in place of their Python definitions: a compiled function calls the others
-    by their module names (once, under a lock: a sweep's threads may start together)."""
-    import numba
-    with _LOCK:
-        names = ("sliver_samples", "_add", "_deposit", "_scan", "_sample_and_deposit",
-                 "_patch_update")
-        for name in names:
-            if not isinstance(globals()[name], numba.core.dispatcher.Dispatcher):
-                globals()[name] = numba.njit(cache=True)(globals()[name])
-        return globals()["_patch_update"]
+    """The kernel compiled and run once on a small patch (so that a run does not compile in
+    its middle), or None where numba cannot import, compile or cache it (warned once). The
+    functions are compiled in place of their Python definitions: a compiled function calls
+    the others by their module names. Cached on disk beside this file (or in numba's cache
+    directory where that is not writable); without a cache where neither can be used or
+    the cache cannot be read."""
+    with _LOCK:  # a sweep's threads may start together
+        try:
+            import numba
+        except Exception as error:  # ImportError, or a numba broken on this numpy
+            return _without(error)
+        failure = None
+        for cache in (True, False):
+            try:
+                for name in _NAMES:
+                    _PYTHON.setdefault(name, globals()[name])
+                    globals()[name] = numba.njit(cache=cache, nogil=True)(_PYTHON[name])
+                _warm_up(globals()["_patch_update"])
+                return globals()["_patch_update"]
+            except Exception as error:  # no cache location, a cache file cut short
+                failure = error
+        return _without(failure)
+
+
+def _without(error):
+    globals().update(_PYTHON)
+    warnings.warn(f"the removal map's compiled update is not available ({error!r}): it runs "
+                  "in numpy, several times slower", RuntimeWarning, stacklevel=3)
+    return None
+
+
+def _warm_up(kernel):
+    """One call on a patch of a triangle and a sliver, with the argument types of a run's."""
+    local = np.array([[[0.0, 0.0, 0.0], [0.004, 0.0, 0.0], [0.0, 0.004, 0.0]],
+                      [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.005, 1e-4, 0.0]]])
+    kernel(local, np.ones((2, 3)), np.zeros((4, 5)), 1.0, -0.002, 0.001, 5, 0.5,
+           np.zeros((2, 2)))
 
 
 def patch_update(local, pressure, affine, kdt, sampler, spread, volume):
-    """core.preston.patch_update, compiled (the same arguments and results; volume must be a
-    C-contiguous float array)."""
+    """core.preston.patch_update, compiled (the same arguments and results)."""
     lattice = sampler.lattice
     total, force, face = _compiled()(
         np.ascontiguousarray(local, dtype=float), np.ascontiguousarray(pressure, dtype=float),

@@ -1,0 +1,75 @@
+"""The tool's pad: the face rigid (the paper's aluminium block, the default) or a compliant pad.
+
+The paper's tool is a rigid 43 × 43 × 10 mm block (models/end_effector/polishing_tool.sdf):
+against a part that is not flat on the scale of the face (a panel's waves a millimetre deep
+under a 43 mm face), it bears on the crests and leaves the troughs untouched, whatever the
+press. A polishing pad is soft (a foam or felt backing under the abrasive) and follows such
+a surface. `station.tool.pad_modulus` makes the block's collision geometry a compliant
+hydroelastic body of that modulus (Drake's hydroelastic contact between two compliant
+bodies: the contact surface lies where their pressure fields are equal), so that the pad
+and the part share the deformation.
+
+What the modulus means: Drake's pressure field in a compliant box rises from 0 at its
+surface to the modulus at its innermost points, here 5 mm inside the 10 mm block, so a
+press p (Pa) sinks the pad about 5 mm · p / E into itself: at 15 N on the 43 mm face (8.1
+kPa), 1.0 mm at E = 40 kPa, 0.15 mm at the part's own 270 kPa (models/scene/plate.sdf).
+It is a stand-in for a pad's compliance, not a foam's material constant.
+"""
+
+import dataclasses
+import math
+from typing import Optional
+
+from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
+                              ProximityProperties, RoleAssign)
+
+from drake_polish.errors import require
+
+
+@dataclasses.dataclass
+class ToolConfig:
+    """The tool's contact (a scenario's `station.tool:`).
+
+    Attributes:
+        pad_modulus (Pa): the pad's hydroelastic modulus; None: the rigid face (the paper's
+            tool). A soft polishing pad: tens of kPa (40 kPa sinks about 1 mm at 15 N;
+            docs/parts.md, "A compliant pad").
+        pad_dissipation (s/m): the pad's Hunt-Crossley dissipation (the part's is 20).
+        pad_resolution (m): the pad's tetrahedral mesh's resolution hint.
+    """
+    pad_modulus: Optional[float] = None
+    pad_dissipation: float = 20.0
+    pad_resolution: float = 0.005
+
+    def validate(self):
+        if self.pad_modulus is not None:
+            require(not isinstance(self.pad_modulus, bool)
+                    and 0 < self.pad_modulus < math.inf, "pad_modulus", self.pad_modulus,
+                    "must be a finite number > 0 Pa (or null: the rigid face)")
+        require(not isinstance(self.pad_dissipation, bool)
+                and 0 <= self.pad_dissipation < math.inf, "pad_dissipation",
+                self.pad_dissipation, "must be a finite number >= 0 s/m")
+        require(not isinstance(self.pad_resolution, bool)
+                and 0 < self.pad_resolution <= 0.043, "pad_resolution", self.pad_resolution,
+                "must lie in (0, 0.043] m")
+        return self
+
+
+def apply_tool_pad(plant, scene_graph, tool_body, config: ToolConfig) -> None:
+    """Makes the tool's collision geometry a compliant pad (config.pad_modulus), in place of
+    the rigid face its model declares; without a modulus, leaves it as it is. Before the
+    diagram's context is made."""
+    if config.pad_modulus is None:
+        return
+    inspector = scene_graph.model_inspector()
+    for geometry in plant.GetCollisionGeometriesForBody(tool_body):
+        # The model's friction kept (the same abrasive on the pad).
+        friction = inspector.GetProximityProperties(geometry).GetProperty(
+            "material", "coulomb_friction")
+        properties = ProximityProperties()
+        AddContactMaterial(dissipation=config.pad_dissipation, friction=friction,
+                           properties=properties)
+        AddCompliantHydroelasticProperties(resolution_hint=config.pad_resolution,
+                                           hydroelastic_modulus=config.pad_modulus,
+                                           properties=properties)
+        scene_graph.AssignRole(plant.get_source_id(), geometry, properties, RoleAssign.kReplace)

@@ -1,0 +1,66 @@
+"""station_tool: the tool's pad. The rigid face by default (the model's own properties, left
+as they are); with a modulus, a compliant pad of that modulus, dissipation and friction; bad
+values refused; in closed loop the pad sinks deeper than the rigid face and keeps contact."""
+
+import math
+
+import pytest
+
+from drake_polish.errors import ConfigError
+from drake_polish.station import MakePolishingStation
+from drake_polish.station_config import StationConfig
+from drake_polish.station_tool import ToolConfig
+
+
+def _tool_properties(config: StationConfig):
+    station = MakePolishingStation(config)
+    plant = station.GetSubsystemByName("plant")
+    inspector = station.GetSubsystemByName("scene_graph").model_inspector()
+    geometries = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("tool"))
+    assert len(geometries) == 1
+    return inspector.GetProximityProperties(geometries[0])
+
+
+def test_the_face_stays_rigid_without_a_modulus_and_becomes_a_pad_with_one():
+    rigid = _tool_properties(StationConfig())
+    assert not rigid.HasProperty("hydroelastic", "hydroelastic_modulus")  # rigid: none
+    config = StationConfig()
+    config.tool = ToolConfig(pad_modulus=4.0e4, pad_dissipation=15.0)
+    pad = _tool_properties(config)
+    assert pad.GetProperty("hydroelastic", "hydroelastic_modulus") == 4.0e4
+    assert pad.GetProperty("hydroelastic", "resolution_hint") == 0.005
+    assert pad.GetProperty("material", "hunt_crossley_dissipation") == 15.0
+    # The model's friction kept (models/end_effector/polishing_tool.sdf: 0.3 and 0.25).
+    friction = pad.GetProperty("material", "coulomb_friction")
+    assert (friction.static_friction(), friction.dynamic_friction()) == (0.3, 0.25)
+    rigid_friction = rigid.GetProperty("material", "coulomb_friction")
+    assert (rigid_friction.static_friction(), rigid_friction.dynamic_friction()) == (0.3, 0.25)
+
+
+@pytest.mark.parametrize("key, value", [
+    ("pad_modulus", 0.0), ("pad_modulus", -1.0), ("pad_modulus", math.inf),
+    ("pad_modulus", True), ("pad_dissipation", -1.0), ("pad_dissipation", math.nan),
+    ("pad_resolution", 0.0), ("pad_resolution", 0.1)])
+def test_bad_pad_values_are_refused_naming_the_key(key, value):
+    config = StationConfig()
+    setattr(config.tool, key, value)
+    with pytest.raises(ConfigError, match=f"tool.{key}"):
+        config.validate()
+
+
+@pytest.mark.slow
+def test_in_closed_loop_the_pad_sinks_deeper_than_the_rigid_face_and_keeps_contact():
+    from drake_polish.runs.run import polishing_metrics, simulate_polishing
+    from drake_polish.scenario import load_polishing_scenario
+    from drake_polish.model_paths import scenarios_dir
+    depths = {}
+    for modulus in (None, 4.0e4):
+        scenario = load_polishing_scenario(scenarios_dir() / "comparison_asg.yaml")
+        scenario.station.tool = ToolConfig(pad_modulus=modulus)
+        result = simulate_polishing(scenario, 6.0, progress_stream=None)
+        metrics = polishing_metrics(scenario, result, "pad", duration=6.0)
+        assert result.error is None and metrics["contact_losses"] == 0
+        assert metrics["force_rms_error_N"] < 1.0
+        depths[modulus] = metrics["tcp_penetration_max_mm"]
+    # 5 mm · p / E: about 1 mm at 15 N on the pad, against the plate's own 0.15-0.7 mm.
+    assert depths[4.0e4] > depths[None] + 0.3
