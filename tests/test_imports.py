@@ -35,6 +35,7 @@ LAYERS = [
     ("drake_polish.systems", "drake_polish.cell", "drake_polish.config_io"),
     ("drake_polish.part", "drake_polish.start", "drake_polish.station",
      "drake_polish.station_config", "drake_polish.station_prepare", "drake_polish.station_servo",
+     "drake_polish.station_tool",
      "drake_polish.station_profiles", "drake_polish.controller",
      # The controller's section of a scenario: what a controller process loads.
      "drake_polish.config_io.controller_section",
