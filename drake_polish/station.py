@@ -84,7 +84,7 @@ from drake_polish.model_paths import CELL_DIRECTIVES
 from drake_polish.part import part_model_file
 from drake_polish.station_config import StationConfig
 from drake_polish.station_prepare import PreparedStation, prepare_station
-from drake_polish.station_tool import apply_tool_pad
+from drake_polish.station_tool import PAD_HALF_DEPTH, apply_tool_pad
 from drake_polish.station_servo import (AddJointFrictionActuators, AddJointServo,
                                         joint_pd_gains, servo_lag_frequencies)
 from drake_polish.systems.ft_sensor import (ForceTorqueSensor, ForceTorqueSensorConfig,
@@ -274,6 +274,9 @@ def tool_stiffness_report(config: StationConfig = StationConfig()):
     Jz = J[5, :]
     k_servo = 1.0 / float(Jz @ (Jz / kp))
     contact = contact_stiffness()
+    if config.tool.pad_modulus is not None:  # the pad (5 mm to its innermost points) in series
+        contact = 1.0 / (1 / contact + 1 / contact_stiffness(config.tool.pad_modulus,
+                                                             half_depth=PAD_HALF_DEPTH))
     k_support = config.plate_support.table_stiffness
     k_total = 1.0 / (1 / k_servo + 1 / contact + 1 / k_support)
     # About the tool's x (and y): the face tilting on the compliant box (k per area over the

@@ -186,6 +186,10 @@ class StationConfig:
                 plant.contact_model, f"is not one of {', '.join(CONTACT_MODELS)}")
         require(0 < plant.time_step < math.inf, "plant.time_step", plant.time_step,
                 "must be a finite number > 0 s (a discrete plant)")
+        if self.tool.pad_modulus is not None and plant.contact_model == "point":
+            raise ConfigError("a compliant pad needs hydroelastic contact (plant.contact_model: "
+                              "hydroelastic_with_fallback); under point contact it is no pad",
+                              key="tool.pad_modulus", value=self.tool.pad_modulus)
         n = arm_joint_count()
         require(len(self.q_initial) == n, "q_initial", list(self.q_initial),
                 f"needs {n} joint angles")

@@ -12,8 +12,10 @@ and the part share the deformation.
 What the modulus means: Drake's pressure field in a compliant box rises from 0 at its
 surface to the modulus at its innermost points, here 5 mm inside the 10 mm block, so a
 press p (Pa) sinks the pad about 5 mm · p / E into itself: at 15 N on the 43 mm face (8.1
-kPa), 1.0 mm at E = 40 kPa, 0.15 mm at the part's own 270 kPa (models/scene/plate.sdf).
-It is a stand-in for a pad's compliance, not a foam's material constant.
+kPa), 1.0 mm at E = 40 kPa (a pad of the part's 270 kPa would sink 0.15 mm; the part
+itself, its compliant box 20 mm deep, about 0.3 mm: models/scene/plate.sdf). It is a
+stand-in for a pad's compliance, not a foam's material constant. Drake builds a compliant
+box's mesh from the box alone (its pressure field exact), so there is no resolution to set.
 """
 
 import dataclasses
@@ -25,6 +27,10 @@ from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMate
 
 from drake_polish.errors import require
 
+PAD_HALF_DEPTH = 0.005  # m: the 10 mm block's innermost points, where the field reaches E
+# Drake's compliant box ignores a resolution hint; one is required all the same.
+_RESOLUTION_HINT = 0.005
+
 
 @dataclasses.dataclass
 class ToolConfig:
@@ -35,11 +41,9 @@ class ToolConfig:
             tool). A soft polishing pad: tens of kPa (40 kPa sinks about 1 mm at 15 N;
             docs/parts.md, "A compliant pad").
         pad_dissipation (s/m): the pad's Hunt-Crossley dissipation (the part's is 20).
-        pad_resolution (m): the pad's tetrahedral mesh's resolution hint.
     """
     pad_modulus: Optional[float] = None
     pad_dissipation: float = 20.0
-    pad_resolution: float = 0.005
 
     def validate(self):
         if self.pad_modulus is not None:
@@ -49,9 +53,6 @@ class ToolConfig:
         require(not isinstance(self.pad_dissipation, bool)
                 and 0 <= self.pad_dissipation < math.inf, "pad_dissipation",
                 self.pad_dissipation, "must be a finite number >= 0 s/m")
-        require(not isinstance(self.pad_resolution, bool)
-                and 0 < self.pad_resolution <= 0.043, "pad_resolution", self.pad_resolution,
-                "must lie in (0, 0.043] m")
         return self
 
 
@@ -69,7 +70,7 @@ def apply_tool_pad(plant, scene_graph, tool_body, config: ToolConfig) -> None:
         properties = ProximityProperties()
         AddContactMaterial(dissipation=config.pad_dissipation, friction=friction,
                            properties=properties)
-        AddCompliantHydroelasticProperties(resolution_hint=config.pad_resolution,
+        AddCompliantHydroelasticProperties(resolution_hint=_RESOLUTION_HINT,
                                            hydroelastic_modulus=config.pad_modulus,
                                            properties=properties)
         scene_graph.AssignRole(plant.get_source_id(), geometry, properties, RoleAssign.kReplace)

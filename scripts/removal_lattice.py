@@ -15,6 +15,7 @@ lattice", has what it measured.
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import tempfile
@@ -38,6 +39,8 @@ def _run_one(kind: str, scenario: str, duration: float, out: Path):
         return preston.FaceLattice(float(side), n, side / n)
 
     if kind == "earlier":
+        # The numpy path: the compiled one's disk cache holds the slivers' sampling built in.
+        os.environ["DRAKE_POLISH_REMOVAL_KERNEL"] = "numpy"
         import drake_polish.core.preston_kernel as kernel
         removal.face_lattice = tiling
         # Each point in one cell: the update's spread (its sixth argument) taken away.

@@ -28,7 +28,6 @@ def test_the_face_stays_rigid_without_a_modulus_and_becomes_a_pad_with_one():
     config.tool = ToolConfig(pad_modulus=4.0e4, pad_dissipation=15.0)
     pad = _tool_properties(config)
     assert pad.GetProperty("hydroelastic", "hydroelastic_modulus") == 4.0e4
-    assert pad.GetProperty("hydroelastic", "resolution_hint") == 0.005
     assert pad.GetProperty("material", "hunt_crossley_dissipation") == 15.0
     # The model's friction kept (models/end_effector/polishing_tool.sdf: 0.3 and 0.25).
     friction = pad.GetProperty("material", "coulomb_friction")
@@ -39,13 +38,32 @@ def test_the_face_stays_rigid_without_a_modulus_and_becomes_a_pad_with_one():
 
 @pytest.mark.parametrize("key, value", [
     ("pad_modulus", 0.0), ("pad_modulus", -1.0), ("pad_modulus", math.inf),
-    ("pad_modulus", True), ("pad_dissipation", -1.0), ("pad_dissipation", math.nan),
-    ("pad_resolution", 0.0), ("pad_resolution", 0.1)])
+    ("pad_modulus", True), ("pad_dissipation", -1.0), ("pad_dissipation", math.nan)])
 def test_bad_pad_values_are_refused_naming_the_key(key, value):
     config = StationConfig()
     setattr(config.tool, key, value)
     with pytest.raises(ConfigError, match=f"tool.{key}"):
         config.validate()
+
+
+def test_a_pad_under_point_contact_is_refused():
+    config = StationConfig()
+    config.tool.pad_modulus = 4.0e4
+    config.plant.contact_model = "point"
+    with pytest.raises(ConfigError, match="tool.pad_modulus.*hydroelastic"):
+        config.validate()
+
+
+def test_the_stiffness_report_puts_the_pad_in_series_with_the_part():
+    from drake_polish.cell import contact_stiffness
+    from drake_polish.station import tool_stiffness_report
+    rigid = tool_stiffness_report(StationConfig())["contact_N_per_m"]
+    config = StationConfig()
+    config.tool.pad_modulus = 4.0e4
+    padded = tool_stiffness_report(config)["contact_N_per_m"]
+    pad = 4.0e4 * 0.043 ** 2 / 0.005
+    assert rigid == pytest.approx(contact_stiffness())
+    assert padded == pytest.approx(1.0 / (1.0 / rigid + 1.0 / pad))
 
 
 @pytest.mark.slow

@@ -89,10 +89,10 @@ def sliver_samples(corners, plane, pitch, bary, fraction) -> int:
         bary[i, a] += 0.5 * (1.0 - s / L)
         bary[i, b] += 0.5 * s / L
         if s <= foot:
-            g = s / foot
+            g = min(s / foot, 1.0)
             bary[i, a] += 0.5 * (1.0 - g)
         else:
-            g = (L - s) / (L - foot)
+            g = min((L - s) / (L - foot), 1.0)
             bary[i, b] += 0.5 * (1.0 - g)
         bary[i, c] += 0.5 * g
         fraction[i] = strip
@@ -113,7 +113,11 @@ def _strip(s0, s1, foot, L, height):
     if L > foot and s1 > max(s0, foot):  # the width height·(L - s)/(L - foot)
         a, m = _linear_piece(max(s0, foot), s1, height * L / (L - foot), -height / (L - foot))
         area, moment = area + a, moment + m
-    return area, (moment / area if area > 0 else 0.5 * (s0 + s1))
+    if not area > 0:
+        return area, 0.5 * (s0 + s1)
+    # Within the strip: on a nearly degenerate triangle the moment's difference of large
+    # terms can round its centre outside.
+    return area, min(max(moment / area, s0), s1)
 
 
 def _linear_piece(lo, hi, alpha, beta):
@@ -362,9 +366,14 @@ def _warm_up(kernel):
 
 
 def patch_update(local, pressure, affine, kdt, sampler, spread, volume):
-    """core.preston.patch_update, compiled (the same arguments and results)."""
+    """core.preston.patch_update, compiled (the same arguments and results); that one itself
+    where the kernel is not available."""
+    kernel = _compiled()
+    if kernel is None:
+        from drake_polish.core.preston import patch_update as numpy_update
+        return numpy_update(local, pressure, affine, kdt, sampler, spread, volume)
     lattice = sampler.lattice
-    total, force, face = _compiled()(
+    total, force, face = kernel(
         np.ascontiguousarray(local, dtype=float), np.ascontiguousarray(pressure, dtype=float),
         np.ascontiguousarray(affine, dtype=float), float(kdt), float(lattice.first),
         float(lattice.pitch), int(lattice.n), float(spread), volume)
