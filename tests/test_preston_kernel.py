@@ -98,24 +98,22 @@ def test_a_slivers_samples_lie_inside_it_and_carry_its_area_about_its_centroid(f
     assert preston_kernel.sliver_samples(short, short[:, :2], 0.001, bary, fraction) == 1
 
 
-def test_without_numba_the_update_falls_back_to_numpy_and_recovers_with_it(monkeypatch):
+def test_without_numba_the_kernel_is_not_available_and_recovers_with_it(monkeypatch):
     assert preston_kernel.available()  # compiled: the functions are numba's
     assert hasattr(preston_kernel.sliver_samples, "py_func")
     local, pressure, affine = _patch(np.random.default_rng(2), 2)
-    expected = np.zeros((30, 40))
-    patch_update(local, pressure, affine, 2.7e-11, SAMPLER, 0.5, expected)
     preston_kernel._compiled.cache_clear()
     try:
         with monkeypatch.context() as patched:
             patched.setitem(sys.modules, "numba", None)  # import numba raises ImportError
             with pytest.warns(RuntimeWarning, match="runs in numpy"):
                 assert not preston_kernel.available()
-            # Its Python definitions again, and the compiled entry point runs numpy's.
+            # Its Python definitions again; the compiled entry point says what to call.
             assert not hasattr(preston_kernel.sliver_samples, "py_func")
             volume = np.zeros((30, 40))
-            preston_kernel.patch_update(local, pressure, affine, 2.7e-11, SAMPLER, 0.5, volume)
-            # (To rounding: numpy's own sums can round differently once numba is loaded.)
-            np.testing.assert_allclose(volume, expected, rtol=0, atol=RTOL * expected.max())
+            with pytest.raises(RuntimeError, match="core.preston.patch_update"):
+                preston_kernel.patch_update(local, pressure, affine, 2.7e-11, SAMPLER, 0.5,
+                                            volume)
     finally:
         preston_kernel._compiled.cache_clear()
     assert preston_kernel.available() and hasattr(preston_kernel.sliver_samples, "py_func")

@@ -366,12 +366,12 @@ def _warm_up(kernel):
 
 
 def patch_update(local, pressure, affine, kdt, sampler, spread, volume):
-    """core.preston.patch_update, compiled (the same arguments and results); that one itself
-    where the kernel is not available."""
+    """core.preston.patch_update, compiled (the same arguments and results). Where the kernel
+    is not available (available() is False) a RuntimeError says to call that one."""
     kernel = _compiled()
     if kernel is None:
-        from drake_polish.core.preston import patch_update as numpy_update
-        return numpy_update(local, pressure, affine, kdt, sampler, spread, volume)
+        raise RuntimeError("the removal map's compiled update is not available (its warning "
+                           "says why): call drake_polish.core.preston.patch_update")
     lattice = sampler.lattice
     total, force, face = kernel(
         np.ascontiguousarray(local, dtype=float), np.ascontiguousarray(pressure, dtype=float),
