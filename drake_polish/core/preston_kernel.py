@@ -217,7 +217,8 @@ def _sample_and_deposit(corners, plane_xy, values, area, first, pitch, n, spread
                     q[k] = (values[t, 0, k] + values[t, 1, k] + values[t, 2, k]) / 3.0
                 q[5] *= area[t]
                 total += _deposit(volume, q, spread, nx, ny)
-            for i in range(samples if samples > 1 else 0):
+                continue
+            for i in range(samples):
                 for k in range(6):
                     q[k] = (bary[i, 0] * values[t, 0, k] + bary[i, 1] * values[t, 1, k]
                             + bary[i, 2] * values[t, 2, k])
