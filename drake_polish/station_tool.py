@@ -14,7 +14,11 @@ surface to the modulus at its innermost points, here 5 mm inside the 10 mm block
 press p (Pa) sinks the pad about 5 mm · p / E into itself: at 15 N on the 43 mm face (8.1
 kPa), 1.0 mm at E = 40 kPa (a pad of the part's 270 kPa would sink 0.15 mm; the part
 itself, its compliant box 20 mm deep, about 0.3 mm: models/scene/plate.sdf). It is a
-stand-in for a pad's compliance, not a foam's material constant. Drake builds a compliant
+stand-in for a pad's compliance, not a foam's material constant. The field falls to 0 at
+the block's sides as well, so the pad's rim gives over about its sink: its footprint tapers
+over its outer few millimetres (4-5 mm at 20 kPa and 15 N, `drake-polish tif`), and parallel
+passes must overlap by that much. A press above modulus · face area would sink it through
+to its middle: drake_polish.scenario.polishing refuses it, and warns above half of it. Drake builds a compliant
 box's mesh from the box alone (its pressure field exact), so there is no resolution to set.
 """
 

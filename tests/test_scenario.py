@@ -341,3 +341,32 @@ def test_one_merge():
     assert a == {"x": {"y": 1, "z": [1, 2]}, "k": 3}
     out["new"]["n"].append(2)
     assert b == {"x": {"z": [5]}, "new": {"n": [1]}}
+
+
+def _padded(modulus, fz_ref=-15.0, force_max=None):
+    """comparison_asg with a pad (and, given force_max, dwell_uniform_stl_panel_pad's plan)."""
+    from drake_polish.station_tool import ToolConfig
+    name = "comparison_asg" if force_max is None else "dwell_uniform_stl_panel_pad"
+    scenario = load_polishing_scenario(scenarios_dir() / f"{name}.yaml")
+    scenario.station.tool = ToolConfig(pad_modulus=modulus)
+    scenario.controller.level1.fz_ref = fz_ref
+    if force_max is not None:
+        scenario.process.plan.force.max = force_max
+    return scenario
+
+
+def test_a_pad_too_soft_for_the_press_is_refused_naming_the_modulus_it_needs():
+    # 10 kPa carries 18.5 N on the 43 mm face, sunk through to its middle.
+    with pytest.raises(ScenarioError, match=r"station.tool.pad_modulus.*largest press.*20 N "
+                                            r"needs more than 10817 Pa"):
+        check_polishing_scenario(_padded(1.0e4, fz_ref=-20.0))
+    with pytest.raises(ScenarioError, match="19 N needs more than"):
+        check_polishing_scenario(_padded(1.0e4, force_max=19.0))  # the plan's press counts
+    assert check_polishing_scenario(_padded(1.0e4, fz_ref=-9.0)) == []  # 49 %: no warning
+
+
+def test_a_pad_sunk_more_than_halfway_warns():
+    warnings = check_polishing_scenario(_padded(1.0e4))  # 15 N: 81 % of what it carries
+    assert len(warnings) == 1 and "81 % of the 18.5 N" in warnings[0]
+    assert check_polishing_scenario(_padded(4.0e4)) == []
+    assert check_polishing_scenario(_padded(None)) == []

@@ -140,7 +140,7 @@ def check_polishing_scenario(scenario: PolishingScenario, source: str = "") -> L
                             value=error.value) from error
     where = f"{source}: " if source else ""
     warnings = [f"{where}station.{w}" for w in scenario.station.warnings()]
-    return warnings + _design_rule_warnings(scenario, source)
+    return warnings + _pad_warnings(scenario, where) + _design_rule_warnings(scenario, source)
 
 
 def validate_polishing_scenario(scenario: PolishingScenario):
@@ -155,6 +155,7 @@ def validate_polishing_scenario(scenario: PolishingScenario):
         scenario.station.validate()
     section.validate_sections(arm_joint_count(),
                               SensorRate.plant_step(scenario.station.plant.time_step))
+    _check_pad(scenario)
     if scenario.process is not None:
         with prefixed("process"):
             scenario.process.validate(TOOL_FACE_SIDE)
@@ -219,6 +220,53 @@ def _check_dwell(scenario: PolishingScenario):
     require(vmin <= scenario.reference.speed <= vmax, "process.plan.speed", [vmin, vmax],
             f"must hold reference.speed = {scenario.reference.speed:g} m/s, where the path "
             f"starts and ends")
+
+
+def largest_press(scenario: PolishingScenario) -> float:
+    """The largest press the scenario asks (N): |fz_ref|, or the force.max of a dwell plan
+    that varies the press."""
+    press = abs(scenario.controller.level1.fz_ref)
+    process = scenario.process
+    if process is not None and process.plan is not None \
+            and process.plan.lever_for(process.tool_motion.kind) != "feed":
+        press = max(press, process.plan.force_bounds(scenario.controller.level1.fz_ref)[1])
+    return press
+
+
+def _check_pad(scenario: PolishingScenario):
+    """A compliant pad must carry the largest press the scenario asks: Drake's pressure in
+    the pad rises from 0 at its surface to its modulus at its innermost points, so a press
+    above modulus · face area sinks the pad through to its middle (a run with 10 kPa at
+    15 N, 81 % of that, was stopped by the supervisor: docs/parts.md)."""
+    modulus = scenario.station.tool.pad_modulus
+    if modulus is None:
+        return
+    carried = modulus * TOOL_FACE_SIDE ** 2
+    press = largest_press(scenario)
+    require(press < carried, "station.tool.pad_modulus", modulus,
+            f"must carry the scenario's largest press (modulus × the "
+            f"{TOOL_FACE_SIDE * 1e3:g} mm face's area above |controller.level1.fz_ref| and "
+            f"a force plan's process.plan.force.max): {press:g} N needs more than "
+            f"{press / TOOL_FACE_SIDE ** 2:.0f} Pa; a softer pad sinks through to its middle "
+            f"(docs/parts.md, \"A compliant pad\")")
+
+
+# The share of what a pad carries (modulus · face area) above which it sinks more than
+# halfway to its middle: the part's waves or the press's error may push it through.
+PAD_PRESS_SHARE = 0.5
+
+
+def _pad_warnings(scenario: PolishingScenario, where: str) -> List[str]:
+    modulus = scenario.station.tool.pad_modulus
+    if modulus is None:
+        return []
+    carried, press = modulus * TOOL_FACE_SIDE ** 2, largest_press(scenario)
+    if press <= PAD_PRESS_SHARE * carried:
+        return []
+    return [f"{where}station.tool.pad_modulus: {modulus:g} Pa sinks more than halfway to its "
+            f"middle at {press:g} N ({100 * press / carried:.0f} % of the {carried:.3g} N it "
+            f"carries): a wavy part or the press's error may push it through (at 81 % a run "
+            f"was stopped by the supervisor; docs/parts.md, \"A compliant pad\")"]
 
 
 def removal_sample_period(scenario: PolishingScenario) -> float:
