@@ -4,10 +4,11 @@
 # millimetre under the face) and leaves the troughs: 35 % non-uniformity at a constant
 # 15 N, about 40 % with the plan, which presses along the path, not across the face. The
 # pad sinks about 2 mm at 15 N (5 mm · p / E, drake_polish.station_tool) and follows the
-# waves; its rim gives too (its pressure falls to zero over its outer 4-5 mm), so the passes
-# overlap by that much (40.7 mm apart, the footprint's width at half depth: drake-polish
-# tif) and the region is the full-depth reach, 2.5 mm inside the face's (docs/parts.md,
-# "A compliant pad"). Everything else as dwell_uniform_stl_panel.yaml.
+# waves; its rim gives too (its footprint tapers over its outer 4-5 mm), so the passes
+# overlap (40.7 mm apart, near the footprint's 40.2 mm width at half depth: drake-polish
+# tif) and the region is 2.5 mm inside the face's reach, where the rim leaves the outermost
+# cells short (docs/parts.md, "A compliant pad"). Everything else as
+# dwell_uniform_stl_panel.yaml.
 kind: polishing
 name: dwell_uniform_stl_panel_pad
 description: >-
@@ -42,11 +43,11 @@ reference:
   speed: 0.02
   hold_at_end: 0.5   # the run ends half a second after its path
 process:
-  region_margin: 0.100   # the pad's full-depth reach: 2.5 mm inside the face's (0.119 - 0.0215)
+  region_margin: 0.100   # 2.5 mm inside the face's reach: 0.119 - 0.0215 + 0.0025
   target: {depth_um: 0.4}
   plan:
     kind: dwell
     lever: force
     iterations: 3
-    force: {min: 6.0, max: 18.0, rate_max: 10.0}   # max: within half what the pad carries (37 N)
+    force: {min: 6.0, max: 18.0, rate_max: 10.0}   # max: the pad sinks 2.8 of its 5 mm (it carries 29 N)
     regularization: 0.001

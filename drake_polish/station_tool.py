@@ -14,11 +14,14 @@ surface to the modulus at its innermost points, here 5 mm inside the 10 mm block
 press p (Pa) sinks the pad about 5 mm · p / E into itself: at 15 N on the 43 mm face (8.1
 kPa), 1.0 mm at E = 40 kPa (a pad of the part's 270 kPa would sink 0.15 mm; the part
 itself, its compliant box 20 mm deep, about 0.3 mm: models/scene/plate.sdf). It is a
-stand-in for a pad's compliance, not a foam's material constant. The field falls to 0 at
-the block's sides as well, so the pad's rim gives over about its sink: its footprint tapers
-over its outer few millimetres (4-5 mm at 20 kPa and 15 N, `drake-polish tif`), and parallel
-passes must overlap by that much. A press above modulus · face area would sink it through
-to its middle: drake_polish.scenario.polishing refuses it, and warns above half of it. Drake builds a compliant
+stand-in for a pad's compliance, not a foam's material constant.
+
+The field is E · min(depth, distance to a side) / 5 mm: it falls to 0 at the block's sides
+as well, so the pad's rim gives over about its sink, and parallel passes must overlap by
+about that much (the footprint `drake-polish tif` measures). The rim also carries less: sunk
+δ, the pad carries pad_press(E, δ) = E/h · (L²δ − 2Lδ² + 4δ³/3) on the face of side L, at
+most 0.785 · E · L² when sunk through to its middle (δ = h). drake_polish.scenario.polishing
+refuses a press above that, and warns where the pad sinks most of the way. Drake builds a compliant
 box's mesh from the box alone (its pressure field exact), so there is no resolution to set.
 """
 
@@ -58,6 +61,26 @@ class ToolConfig:
                 and 0 <= self.pad_dissipation < math.inf, "pad_dissipation",
                 self.pad_dissipation, "must be a finite number >= 0 s/m")
         return self
+
+
+def pad_press(modulus: float, sink: float, side: float = 0.043) -> float:
+    """The press (N) a pad of `modulus` (Pa) carries sunk `sink` (m, at most its half depth)
+    flat into a rigid part: Drake's field E · min(depth, distance to a side) / h integrated
+    over the square face of `side` (m)."""
+    h, d = PAD_HALF_DEPTH, min(max(sink, 0.0), PAD_HALF_DEPTH)
+    return modulus / h * (side ** 2 * d - 2.0 * side * d ** 2 + 4.0 * d ** 3 / 3.0)
+
+
+def pad_sink(modulus: float, press: float, side: float = 0.043) -> float:
+    """The sink (m) at which a pad carries `press` (N) flat (pad_press inverted); inf where
+    it cannot, sunk through to its middle."""
+    if press >= pad_press(modulus, PAD_HALF_DEPTH, side):
+        return math.inf
+    lo, hi = 0.0, PAD_HALF_DEPTH
+    for _ in range(60):  # bisection: pad_press rises with the sink
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if pad_press(modulus, mid, side) < press else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def apply_tool_pad(plant, scene_graph, tool_body, config: ToolConfig) -> None:

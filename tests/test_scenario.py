@@ -356,17 +356,19 @@ def _padded(modulus, fz_ref=-15.0, force_max=None):
 
 
 def test_a_pad_too_soft_for_the_press_is_refused_naming_the_modulus_it_needs():
-    # 10 kPa carries 18.5 N on the 43 mm face, sunk through to its middle.
-    with pytest.raises(ScenarioError, match=r"station.tool.pad_modulus.*largest press.*20 N "
-                                            r"needs more than 10817 Pa"):
-        check_polishing_scenario(_padded(1.0e4, fz_ref=-20.0))
-    with pytest.raises(ScenarioError, match="19 N needs more than"):
-        check_polishing_scenario(_padded(1.0e4, force_max=19.0))  # the plan's press counts
-    assert check_polishing_scenario(_padded(1.0e4, fz_ref=-9.0)) == []  # 49 %: no warning
+    # 10 kPa carries at most 14.5 N on the 43 mm face, sunk through to its middle: the run
+    # at 15 N the supervisor stopped (docs/parts.md) is refused.
+    with pytest.raises(ScenarioError, match=r"station.tool.pad_modulus.*cannot carry the "
+                                            r"largest press.*15 N \(controller.level1.fz_ref\) "
+                                            r"needs more than 10329 Pa"):
+        check_polishing_scenario(_padded(1.0e4))
+    with pytest.raises(ScenarioError, match=r"19 N \(process.plan.force.max\) needs more"):
+        check_polishing_scenario(_padded(1.2e4, force_max=19.0))  # the plan's press counts
+    assert check_polishing_scenario(_padded(1.0e4, fz_ref=-9.0)) == []  # 2.8 of 5 mm
 
 
-def test_a_pad_sunk_more_than_halfway_warns():
-    warnings = check_polishing_scenario(_padded(1.0e4))  # 15 N: 81 % of what it carries
-    assert len(warnings) == 1 and "81 % of the 18.5 N" in warnings[0]
+def test_a_pad_sunk_most_of_the_way_warns():
+    warnings = check_polishing_scenario(_padded(1.0e4, fz_ref=-12.0))
+    assert len(warnings) == 1 and "sinks 3.9 of its 5 mm at 12 N" in warnings[0]
     assert check_polishing_scenario(_padded(4.0e4)) == []
     assert check_polishing_scenario(_padded(None)) == []

@@ -9,7 +9,7 @@ import pytest
 from drake_polish.errors import ConfigError
 from drake_polish.station import MakePolishingStation
 from drake_polish.station_config import StationConfig
-from drake_polish.station_tool import ToolConfig
+from drake_polish.station_tool import PAD_HALF_DEPTH, ToolConfig, pad_press, pad_sink
 
 
 def _tool_properties(config: StationConfig):
@@ -52,6 +52,56 @@ def test_a_pad_under_point_contact_is_refused():
     config.plant.contact_model = "point"
     with pytest.raises(ConfigError, match="tool.pad_modulus.*hydroelastic"):
         config.validate()
+
+
+def _drake_pad_press(modulus, sink):
+    """The press Drake's own contact surface gives: a compliant 43 x 43 x 10 mm box sunk
+    `sink` into a rigid half-space, its pressure integrated over the surface."""
+    import numpy as np
+    from pydrake.geometry import (AddCompliantHydroelasticProperties,
+                                  AddRigidHydroelasticProperties, Box, FramePoseVector,
+                                  GeometryFrame, GeometryInstance, HalfSpace,
+                                  HydroelasticContactRepresentation, ProximityProperties,
+                                  SceneGraph)
+    from pydrake.math import RigidTransform
+    scene_graph = SceneGraph()
+    source = scene_graph.RegisterSource("pad")
+    frame = scene_graph.RegisterFrame(source, GeometryFrame("pad"))
+    pad = scene_graph.RegisterGeometry(source, frame, GeometryInstance(
+        RigidTransform(), Box(0.043, 0.043, 0.010), "pad"))
+    properties = ProximityProperties()
+    AddCompliantHydroelasticProperties(0.005, modulus, properties)
+    scene_graph.AssignRole(source, pad, properties)
+    floor = scene_graph.RegisterAnchoredGeometry(source, GeometryInstance(
+        RigidTransform(), HalfSpace(), "floor"))
+    properties = ProximityProperties()
+    AddRigidHydroelasticProperties(0.01, properties)
+    scene_graph.AssignRole(source, floor, properties)
+    context = scene_graph.CreateDefaultContext()
+    poses = FramePoseVector()
+    poses.set_value(frame, RigidTransform([0.0, 0.0, PAD_HALF_DEPTH - sink]))
+    scene_graph.get_source_pose_port(source).FixValue(context, poses)
+    query = scene_graph.get_query_output_port().Eval(context)
+    press = 0.0
+    for surface in query.ComputeContactSurfaces(HydroelasticContactRepresentation.kTriangle):
+        mesh, field = surface.tri_mesh_W(), surface.tri_e_MN()
+        for i in range(mesh.num_triangles()):
+            press += mesh.area(i) * field.Evaluate(i, np.full(3, 1.0 / 3.0))
+    return press
+
+
+@pytest.mark.parametrize("sink", [0.001, 0.0025, 0.004, 0.005])
+def test_what_the_pad_carries_is_drakes_own_field_integrated(sink):
+    # The rim carries less (the field falls to 0 at the sides): sunk through, 0.785 E·A.
+    assert pad_press(2.0e4, sink) == pytest.approx(_drake_pad_press(2.0e4, sink), rel=0.01)
+    assert pad_press(2.0e4, PAD_HALF_DEPTH) == pytest.approx(0.7855 * 2.0e4 * 0.043 ** 2,
+                                                             rel=1e-3)
+
+
+def test_the_pad_sink_inverts_the_press_and_is_infinite_past_what_it_carries():
+    for press in (1.0, 15.0, 28.0):
+        assert pad_press(2.0e4, pad_sink(2.0e4, press)) == pytest.approx(press, rel=1e-9)
+    assert pad_sink(2.0e4, 29.1) == math.inf
 
 
 def test_the_stiffness_report_puts_the_pad_in_series_with_the_part():

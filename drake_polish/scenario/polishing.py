@@ -40,6 +40,7 @@ from drake_polish.scenario.footprint import with_auto_spacing
 from drake_polish.start import check_start, solve_start_at
 from drake_polish.station import PreparedStation, StationConfig, prepare_station
 from drake_polish.station_profiles import apply_station_profile
+from drake_polish.station_tool import PAD_HALF_DEPTH, pad_press, pad_sink
 from drake_polish.systems.reference import ReferencePathConfig
 from drake_polish.systems.removal import ProcessConfig
 from drake_polish.systems.sensor_faults import FaultsConfig
@@ -155,7 +156,6 @@ def validate_polishing_scenario(scenario: PolishingScenario):
         scenario.station.validate()
     section.validate_sections(arm_joint_count(),
                               SensorRate.plant_step(scenario.station.plant.time_step))
-    _check_pad(scenario)
     if scenario.process is not None:
         with prefixed("process"):
             scenario.process.validate(TOOL_FACE_SIDE)
@@ -165,6 +165,7 @@ def validate_polishing_scenario(scenario: PolishingScenario):
                 "process.sample_period", period,
                 f"is not a whole multiple of the plant step {h} s")
         _check_dwell(scenario)
+    _check_pad(scenario)  # after the plan's own bounds: its force.max is a valid press
     if scenario.reference.planned:
         require(scenario.reference.overhang <= 0.5 * TOOL_FACE_SIDE, "reference.overhang",
                 scenario.reference.overhang, f"m is more than half the tool's face "
@@ -222,51 +223,52 @@ def _check_dwell(scenario: PolishingScenario):
             f"starts and ends")
 
 
-def largest_press(scenario: PolishingScenario) -> float:
-    """The largest press the scenario asks (N): |fz_ref|, or the force.max of a dwell plan
-    that varies the press."""
-    press = abs(scenario.controller.level1.fz_ref)
+def largest_press(scenario: PolishingScenario) -> tuple:
+    """(the largest press the scenario asks (N), the key that sets it): |fz_ref|, or the
+    force.max of a dwell plan that varies the press."""
+    press, key = abs(scenario.controller.level1.fz_ref), "controller.level1.fz_ref"
     process = scenario.process
     if process is not None and process.plan is not None \
             and process.plan.lever_for(process.tool_motion.kind) != "feed":
-        press = max(press, process.plan.force_bounds(scenario.controller.level1.fz_ref)[1])
-    return press
+        most = process.plan.force_bounds(scenario.controller.level1.fz_ref)[1]
+        if most > press:
+            press, key = most, "process.plan.force.max"
+    return press, key
 
 
 def _check_pad(scenario: PolishingScenario):
-    """A compliant pad must carry the largest press the scenario asks: Drake's pressure in
-    the pad rises from 0 at its surface to its modulus at its innermost points, so a press
-    above modulus · face area sinks the pad through to its middle (a run with 10 kPa at
-    15 N, 81 % of that, was stopped by the supervisor: docs/parts.md)."""
+    """A compliant pad must carry the largest press the scenario asks: sunk through to its
+    middle, Drake's pad carries at most pad_press(E, its half depth), 0.785 · E · face area
+    (drake_polish.station_tool; a run with 10 kPa at 15 N, 103 % of that, was stopped by
+    the supervisor: docs/parts.md)."""
     modulus = scenario.station.tool.pad_modulus
     if modulus is None:
         return
-    carried = modulus * TOOL_FACE_SIDE ** 2
-    press = largest_press(scenario)
-    require(press < carried, "station.tool.pad_modulus", modulus,
-            f"must carry the scenario's largest press (modulus × the "
-            f"{TOOL_FACE_SIDE * 1e3:g} mm face's area above |controller.level1.fz_ref| and "
-            f"a force plan's process.plan.force.max): {press:g} N needs more than "
-            f"{press / TOOL_FACE_SIDE ** 2:.0f} Pa; a softer pad sinks through to its middle "
-            f"(docs/parts.md, \"A compliant pad\")")
+    press, key = largest_press(scenario)
+    per_pascal = pad_press(1.0, PAD_HALF_DEPTH, TOOL_FACE_SIDE)
+    require(press < modulus * per_pascal, "station.tool.pad_modulus", modulus,
+            f"cannot carry the largest press (at most {per_pascal / TOOL_FACE_SIDE ** 2:.3f} × "
+            f"modulus × the {TOOL_FACE_SIDE * 1e3:g} mm face's area, sunk through to its "
+            f"middle): {press:g} N ({key}) needs more than {math.floor(press / per_pascal) + 1} "
+            f"Pa, or a lower press (docs/parts.md, \"A compliant pad\")")
 
 
-# The share of what a pad carries (modulus · face area) above which it sinks more than
-# halfway to its middle: the part's waves or the press's error may push it through.
-PAD_PRESS_SHARE = 0.5
+# The share of a pad's half depth beyond which its sink at the largest press warns: what
+# is left is all the part's waves and the press's error have before it sinks through.
+PAD_SINK_SHARE = 0.7
 
 
 def _pad_warnings(scenario: PolishingScenario, where: str) -> List[str]:
     modulus = scenario.station.tool.pad_modulus
     if modulus is None:
         return []
-    carried, press = modulus * TOOL_FACE_SIDE ** 2, largest_press(scenario)
-    if press <= PAD_PRESS_SHARE * carried:
+    press, key = largest_press(scenario)
+    sink = pad_sink(modulus, press, TOOL_FACE_SIDE)
+    if sink <= PAD_SINK_SHARE * PAD_HALF_DEPTH:
         return []
-    return [f"{where}station.tool.pad_modulus: {modulus:g} Pa sinks more than halfway to its "
-            f"middle at {press:g} N ({100 * press / carried:.0f} % of the {carried:.3g} N it "
-            f"carries): a wavy part or the press's error may push it through (at 81 % a run "
-            f"was stopped by the supervisor; docs/parts.md, \"A compliant pad\")"]
+    return [f"{where}station.tool.pad_modulus: {modulus:g} Pa sinks {sink * 1e3:.1f} of its "
+            f"{PAD_HALF_DEPTH * 1e3:g} mm at {press:g} N ({key}): a wavy part or the "
+            f"press's error may push it through (docs/parts.md, \"A compliant pad\")"]
 
 
 def removal_sample_period(scenario: PolishingScenario) -> float:
