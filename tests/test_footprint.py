@@ -37,6 +37,11 @@ def test_the_key_follows_what_the_stroke_depends_on_and_nothing_else():
                                             "angle_deg": 30.0}).scenario) == base
     assert footprint_key(_raster(station={"plate_support": {"keyframes": [
         {"time": 0.0}, {"time": 5.0, "lift": 0.05}]}}).scenario) == base
+    # Nor a dwell plan and its target: the stroke runs at the scenario's own press.
+    planned = {"process": {"target": {"depth_um": 0.4},
+                           "plan": {"kind": "dwell", "lever": "force", "iterations": 1}}}
+    assert footprint_key(_raster(**planned).scenario) == footprint_key(
+        _raster(process={}).scenario)
     # What it does see: the press, the feed, the law, the seed, the stroke's settings.
     for changed in (_raster(controller={"level1": {"fz_ref": -20.0}}),
                     _raster(reference={"speed": 0.03}), _raster(seed=7),

@@ -77,6 +77,21 @@ def test_the_tif_command_measures_a_flat_plates_stroke(tmp_path, capsys):
     assert main(["tif", "raster_flat", "--length", "0.06", "--out", str(out)]) == 2
 
 
+def test_the_stroke_runs_at_the_scenarios_own_press_without_its_dwell_plan(tmp_path):
+    """A dwell plan would vary the press along the stroke (the footprint then of no fixed
+    force); its target goes with it, and the rest of the process stays."""
+    from drake_polish.model_paths import scenarios_dir
+    from drake_polish.runs.tif import TifOptions, tif_scenarios
+    from drake_polish.config_io import read_scenario_data
+    data = read_scenario_data(scenarios_dir() / "dwell_uniform_orbital_flat.yaml")
+    assert data["process"]["plan"] and data["process"]["target"]
+    runs = tif_scenarios(data, "x.yaml", tmp_path / "stroke.csv", TifOptions())
+    for run in runs.values():
+        assert "plan" not in run["process"] and "target" not in run["process"]
+        assert run["process"]["tool_motion"] == data["process"]["tool_motion"]
+    assert runs["spot"] is not None  # the orbital pad's spot as well
+
+
 def test_bad_input_leaves_no_folder(tmp_path, capsys):
     """A DC-motor study has no footprint; a stroke longer than the tool's range is refused."""
     out = tmp_path / "tif"

@@ -66,8 +66,11 @@ class TifOptions:
 
 
 def tif_scenarios(data: dict, source: str, stroke_file: Path, options: TifOptions) -> dict:
-    """{"stroke": data, "spot": data or None}: the two runs' scenario data."""
-    process = dict(data.get("process") or {})
+    """{"stroke": data, "spot": data or None}: the two runs' scenario data: the scenario's
+    station, controller and process at its own press, without a dwell plan (it would vary
+    the press along the stroke) or the target it plans for."""
+    process = {k: v for k, v in (data.get("process") or {}).items()
+               if k not in ("plan", "target")}
     process.setdefault("grid", options.grid)
     reference = data.get("reference") or {}
     speed = float(reference.get("speed", 0.02))

@@ -5,7 +5,8 @@ stroke at its force, law, part and tool motion) and the spacing of parallel pass
 sums it flattest. That measurement is kept in the cache (DRAKE_POLISH_CACHE/footprints,
 default ~/.cache/drake_polish/footprints), under a key of everything the stroke's run
 depends on: the station (its support on the table: keyframes aside), the controller, the
-supervisor, the faults, the process, the seed, the simulator, the path's speed, a part
+supervisor, the faults, the process (its dwell plan and target aside: the stroke runs at
+the scenario's own press), the seed, the simulator, the path's speed, a part
 file's contents and the stroke's own settings. A raster whose `reference.spacing` is "auto"
 takes its spacing from there; `run`, `sweep` and `tif` measure it first where it is not
 kept (drake_polish.runs.tif.measure_auto_spacing), anything else is refused with the
@@ -40,6 +41,9 @@ def footprint_key(scenario, stroke: Optional[dict] = None) -> str:
                  "recording_fps"):
         fields.pop(name, None)
     fields["station"]["plate_support"].pop("keyframes", None)  # the stroke's on its table
+    if fields.get("process"):  # the stroke runs without a dwell plan (runs.tif.tif_scenarios)
+        fields["process"].pop("plan", None)
+        fields["process"].pop("target", None)
     fields["speed"] = scenario.reference.speed
     fields["stroke"] = dict(DEFAULT_STROKE if stroke is None else stroke)
     part_file = scenario.station.part.file
