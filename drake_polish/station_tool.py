@@ -21,8 +21,10 @@ as well, so the pad's rim gives over about its sink, and parallel passes must ov
 about that much (the footprint `drake-polish tif` measures). The rim also carries less: sunk
 δ, the pad carries pad_press(E, δ) = E/h · (L²δ − 2Lδ² + 4δ³/3) on the face of side L, at
 most 0.785 · E · L² when sunk through to its middle (δ = h). drake_polish.scenario.polishing
-refuses a press above that, and warns where the pad sinks most of the way. Drake builds a compliant
-box's mesh from the box alone (its pressure field exact), so there is no resolution to set.
+refuses a press above that, and warns where the pad sinks most of the way.
+
+Drake builds a compliant box's mesh from the box alone (its pressure field exact), so there
+is no resolution to set.
 """
 
 import dataclasses

@@ -259,6 +259,8 @@ PAD_SINK_SHARE = 0.7
 
 
 def _pad_warnings(scenario: PolishingScenario, where: str) -> List[str]:
+    """A warning where the largest press sinks the pad more than PAD_SINK_SHARE of its
+    half depth (drake_polish.station_tool.pad_sink)."""
     modulus = scenario.station.tool.pad_modulus
     if modulus is None:
         return []
