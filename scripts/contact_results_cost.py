@@ -4,8 +4,10 @@ The removal map samples the contact patch every control period (20 ms), reading 
 contact results (drake_polish/systems/removal.py). Without the map nothing asks for them,
 so their computation is part of what the map costs, booked under the plant in
 `drake-polish bench --removal`. This runs a scenario without its map to `--start`, then
-advances one sample at a time and times the contact results' evaluation after each
-(their cache invalid after every step). Prints the median per sample and per plant step.
+advances one sample at a time. After each it first evaluates the plant's discrete update
+(what the plant's own step computes anyway: the contact surfaces, pairs and solve, all
+cached), then times the contact results' evaluation on top of it: what the map adds.
+Prints the median per sample and per plant step.
 
     python3 scripts/contact_results_cost.py --scenario raster_flat
 """
@@ -47,6 +49,7 @@ def main(argv=None):
     for _ in range(args.samples):
         t += period
         simulator.AdvanceTo(t)
+        plant.EvalUniquePeriodicDiscreteUpdate(plant_context)  # the plant's own step's work
         start = time.perf_counter()
         port.Eval(plant_context)
         evaluations.append(time.perf_counter() - start)

@@ -45,7 +45,9 @@ def test_the_key_follows_what_the_stroke_depends_on_and_nothing_else():
     # What it does see: the press, the feed, the law, the seed, the stroke's settings.
     for changed in (_raster(controller={"level1": {"fz_ref": -20.0}}),
                     _raster(reference={"speed": 0.03}), _raster(seed=7),
-                    _raster(controller={"switching_gain": {"law": "FSG"}})):
+                    _raster(controller={"switching_gain": {"law": "FSG"}}),
+                    _raster(process={"preston_coefficient": 2.0e-9}),
+                    _raster(process={"tool_motion": {"kind": "rotary", "rpm": 600.0}})):
         assert footprint_key(changed.scenario) != base
     assert footprint_key(_raster().scenario, dict(DEFAULT_STROKE, length=0.06)) != base
 

@@ -360,9 +360,9 @@ def test_a_pad_too_soft_for_the_press_is_refused_naming_the_modulus_it_needs():
     # at 15 N the supervisor stopped (docs/parts.md) is refused.
     with pytest.raises(ScenarioError, match=r"station.tool.pad_modulus.*cannot carry the "
                                             r"largest press.*15 N \(controller.level1.fz_ref\) "
-                                            r"needs more than 10329 Pa"):
+                                            r"needs at least 10329 Pa"):
         check_polishing_scenario(_padded(1.0e4))
-    with pytest.raises(ScenarioError, match=r"19 N \(process.plan.force.max\) needs more"):
+    with pytest.raises(ScenarioError, match=r"19 N \(process.plan.force.max\) needs at least"):
         check_polishing_scenario(_padded(1.2e4, force_max=19.0))  # the plan's press counts
     assert check_polishing_scenario(_padded(1.0e4, fz_ref=-9.0)) == []  # 2.8 of 5 mm
 

@@ -12,7 +12,8 @@ Two runs of the scenario, into DIR/stroke/ and DIR/spot/ (run folders, as `run` 
   is the stroke's map.
 
 Both keep the scenario's controller, station and process (its tool motion, its k_p) but
-not its reference, phases or support keyframes (a lifted plate is not the footprint). From
+not its reference, phases or support keyframes (a lifted plate is not the footprint), nor
+its dwell plan and target (the stroke runs at the scenario's own press). From
 them: DIR/tif.json (the profile, its width, the removal rate, the flattest spacing and its
 ripple, and the curve it was chosen from), DIR/tif.npz (the footprint map, part frame) and
 DIR/plots/tif.png. The measurement is kept in the cache (scenario.footprint), where a

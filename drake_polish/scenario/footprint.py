@@ -42,8 +42,7 @@ def footprint_key(scenario, stroke: Optional[dict] = None) -> str:
         fields.pop(name, None)
     fields["station"]["plate_support"].pop("keyframes", None)  # the stroke's on its table
     if fields.get("process"):  # the stroke runs without a dwell plan (runs.tif.tif_scenarios)
-        fields["process"].pop("plan", None)
-        fields["process"].pop("target", None)
+        fields["process"].update(plan=None, target=None)  # an unplanned scenario's key kept
     fields["speed"] = scenario.reference.speed
     fields["stroke"] = dict(DEFAULT_STROKE if stroke is None else stroke)
     part_file = scenario.station.part.file

@@ -249,7 +249,7 @@ def _check_pad(scenario: PolishingScenario):
     require(press < modulus * per_pascal, "station.tool.pad_modulus", modulus,
             f"cannot carry the largest press (at most {per_pascal / TOOL_FACE_SIDE ** 2:.3f} × "
             f"modulus × the {TOOL_FACE_SIDE * 1e3:g} mm face's area, sunk through to its "
-            f"middle): {press:g} N ({key}) needs more than {math.floor(press / per_pascal) + 1} "
+            f"middle): {press:g} N ({key}) needs at least {math.floor(press / per_pascal) + 1} "
             f"Pa, or a lower press (docs/parts.md, \"A compliant pad\")")
 
 
