@@ -34,6 +34,7 @@ from typing import Optional
 from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
                               ProximityProperties, RoleAssign)
 
+from drake_polish.cell import TOOL_FACE_SIDE
 from drake_polish.errors import require
 
 PAD_HALF_DEPTH = 0.005  # m: the 10 mm block's innermost points, where the field reaches E
@@ -65,7 +66,7 @@ class ToolConfig:
         return self
 
 
-def pad_press(modulus: float, sink: float, side: float = 0.043) -> float:
+def pad_press(modulus: float, sink: float, side: float = TOOL_FACE_SIDE) -> float:
     """The press (N) a pad of `modulus` (Pa) carries sunk `sink` (m, at most its half depth)
     flat into a rigid part: Drake's field E · min(depth, distance to a side) / h integrated
     over the square face of `side` (m)."""
@@ -73,7 +74,7 @@ def pad_press(modulus: float, sink: float, side: float = 0.043) -> float:
     return modulus / h * (side ** 2 * d - 2.0 * side * d ** 2 + 4.0 * d ** 3 / 3.0)
 
 
-def pad_sink(modulus: float, press: float, side: float = 0.043) -> float:
+def pad_sink(modulus: float, press: float, side: float = TOOL_FACE_SIDE) -> float:
     """The sink (m) at which a pad carries `press` (N) flat (pad_press inverted); inf where
     it cannot, sunk through to its middle."""
     if press >= pad_press(modulus, PAD_HALF_DEPTH, side):

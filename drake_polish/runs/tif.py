@@ -36,8 +36,8 @@ from drake_polish.results.folders import results_folder
 from drake_polish.runs.batch import run_batch
 from drake_polish.runs.run import RunOptions
 from drake_polish.scenario import prepare_scenario, scenario_from_data
-from drake_polish.scenario.footprint import (AUTO, footprint_dir, footprint_key,
-                                             keep_footprint, kept_footprint)
+from drake_polish.scenario.footprint import (AUTO, STROKE_LEAVES_OUT, footprint_dir,
+                                             footprint_key, keep_footprint, kept_footprint)
 from drake_polish.views.tif_plot import plot_tif
 
 # Time the tool takes to approach, press and settle before a path starts (s, generous: the
@@ -71,7 +71,7 @@ def tif_scenarios(data: dict, source: str, stroke_file: Path, options: TifOption
     station, controller and process at its own press, without a dwell plan (it would vary
     the press along the stroke) or the target it plans for."""
     process = {k: v for k, v in (data.get("process") or {}).items()
-               if k not in ("plan", "target")}
+               if k not in STROKE_LEAVES_OUT}
     process.setdefault("grid", options.grid)
     reference = data.get("reference") or {}
     speed = float(reference.get("speed", 0.02))

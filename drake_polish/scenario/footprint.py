@@ -26,6 +26,9 @@ AUTO = "auto"
 # The stroke `spacing: auto` is measured with (drake_polish.runs.tif.TifOptions' defaults:
 # a 120 mm stroke, a 10 s spot, a 1 mm map where the process sets no grid).
 DEFAULT_STROKE = {"length": 0.12, "dwell": 10.0, "grid": 0.001}
+# What of a scenario's process the stroke leaves out: it runs at the scenario's own press (a
+# dwell plan would vary it along the stroke), so its key leaves them out too.
+STROKE_LEAVES_OUT = ("plan", "target")
 
 
 def footprint_dir() -> Path:
@@ -42,7 +45,8 @@ def footprint_key(scenario, stroke: Optional[dict] = None) -> str:
         fields.pop(name, None)
     fields["station"]["plate_support"].pop("keyframes", None)  # the stroke's on its table
     if fields.get("process"):  # the stroke runs without a dwell plan (runs.tif.tif_scenarios)
-        fields["process"].update(plan=None, target=None)  # an unplanned scenario's key kept
+        # None rather than removed: an unplanned scenario's key stays as it was.
+        fields["process"].update(dict.fromkeys(STROKE_LEAVES_OUT))
     fields["speed"] = scenario.reference.speed
     fields["stroke"] = dict(DEFAULT_STROKE if stroke is None else stroke)
     part_file = scenario.station.part.file
