@@ -15,7 +15,7 @@ from drake_polish.cli import main
 
 FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
           "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal",
-          "repeats"}
+          "repeats", "cpu_per_step_us", "round_steps"}
 SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
 
 
@@ -75,6 +75,31 @@ def test_the_removal_report_gives_its_cost_and_its_pace_early_and_late():
     text = report("raster_flat", [on, off])
     assert "+15.0%" in text and "| 150 |" in text and "first / last quarter" in text
     assert pace_quarters({"pace": [[0.5, 0.1]]}) == (None, None)
+
+
+def test_the_removal_cost_is_the_median_of_each_rounds_own_ratio():
+    """With rounds, the cost is taken within each round (wall and CPU time alike), then the
+    median against the +15 % target: a round the machine slowed for both runs cancels."""
+    from drake_polish.bench.bench import median_of_repeats
+    from drake_polish.bench.report import removal_costs
+
+    def repeat(label, wall, cpu):
+        return {"label": label, "duration": 20.0, "real_time_factor": 2.0,
+                "controller_tick_us_median": 900.0, "wall_per_step_us": wall,
+                "cpu_per_step_us": cpu, "split_us": {"removal": 60.0}, "pace": [],
+                "metrics": {}, "removal": label == "removal on", "round_steps": [[wall, cpu]]}
+    on = median_of_repeats([repeat("removal on", w, c)
+                            for w, c in [(1100, 1050), (1600, 1040), (1050, 1080)]])
+    off = median_of_repeats([repeat("removal off", w, c)
+                             for w, c in [(1000, 1000), (1500, 1000), (1000, 1000)]])
+    assert removal_costs(on, off, 0) == pytest.approx([0.1, 1 / 15, 0.05])
+    assert removal_costs(on, off, 1) == pytest.approx([0.05, 0.04, 0.08])
+    text = report("raster_flat", [on, off])
+    assert "+6.7%: met (≤ +15%) (median of +10.0%, +6.7%, +5.0%)" in text
+    assert "| CPU time per plant step (µs) | 1050 | 1000 | +5.0%: met" in text
+    # A round with the map 20 % dearer in two of three: not met.
+    on["round_steps"] = [[1200, 1200], [1800, 1200], [1050, 1050]]
+    assert "+20.0%: **not met**" in report("raster_flat", [on, off])
 
 
 @pytest.mark.slow

@@ -546,6 +546,18 @@ def _stderr_lines(process) -> Queue:
     return lines
 
 
+def _drained(lines: Queue) -> str:
+    """What the process wrote to stderr and is still in the queue (the reader thread reads
+    on until the process ends)."""
+    time.sleep(0.5)  # the reader's last lines
+    seen = []
+    while True:
+        try:
+            seen.append(lines.get_nowait())
+        except Empty:
+            return "".join(seen)
+
+
 def _meshcat_url(lines: Queue, timeout: float = 120.0) -> str:
     seen, deadline = [], time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -567,8 +579,9 @@ def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
          "--realtime-rate", "1", "--duration", "20", "--out", str(tmp_path / "live")],
         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
         text=True)
+    lines = _stderr_lines(process)
     try:
-        url = _meshcat_url(_stderr_lines(process))
+        url = _meshcat_url(lines)
         chrome.set_window_size(640, 480)  # a smaller canvas: software WebGL beside the run
         chrome.get(url)
         browser.wait_for(chrome, browser.MESHCAT_READY, 60)
@@ -585,4 +598,4 @@ def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
             process.kill()
             raise
     # Ctrl-C mid-run (130), or once the finished run is held (0, "Meshcat: closed").
-    assert code in (0, 130)
+    assert code in (0, 130), f"exit {code}; its stderr ended: {_drained(lines)[-3000:]}"

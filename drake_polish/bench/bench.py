@@ -49,12 +49,15 @@ def median_of_repeats(runs: List[dict]) -> dict:
     import statistics
     ordered = sorted(runs, key=lambda run: run["real_time_factor"])
     merged = dict(ordered[(len(ordered) - 1) // 2])
-    for key in ("real_time_factor", "controller_tick_us_median", "wall_per_step_us"):
-        merged[key] = statistics.median(run[key] for run in runs)
+    for key in ("real_time_factor", "controller_tick_us_median", "wall_per_step_us",
+                "cpu_per_step_us"):
+        values = [run[key] for run in runs if run.get(key) is not None]
+        merged[key] = statistics.median(values) if values else None
     merged["split_us"] = {key: statistics.median(run["split_us"][key] for run in runs)
                           for key in runs[0]["split_us"]}
     merged["metrics"] = runs[0]["metrics"]
     merged["repeats"] = [run["real_time_factor"] for run in runs]
+    merged["round_steps"] = [step for run in runs for step in run.get("round_steps", [])]
     return merged
 
 

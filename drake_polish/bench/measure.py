@@ -35,6 +35,11 @@ class BenchRun:
     pace: List[List[float]] = dataclasses.field(default_factory=list)  # [t, wall] per chunk
     removal: Optional[bool] = None  # None: as the scenario has it
     repeats: List[float] = dataclasses.field(default_factory=list)  # each repeat's RTF
+    # The clean run's CPU time per plant step (µs): what the machine's other load takes
+    # from the wall time does not count in it.
+    cpu_per_step_us: Optional[float] = None
+    # Each repeat's (wall, CPU) per plant step (µs), in the order of the rounds.
+    round_steps: List[List[float]] = dataclasses.field(default_factory=list)
 
 
 def _resolve(name: str) -> Path:
@@ -94,13 +99,15 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
     # to the clean run's wall time per step.
     # Per step of what was simulated: a planned path's run may end before `duration`.
     clean_per_step = 1e6 * result.wall_time_s / (result.t_end / h)
+    cpu_per_step = 1e6 * result.cpu_time_s / (result.t_end / h)
     total = sum(split.values())
     split = {key: value * clean_per_step / total for key, value in split.items()}
     run = BenchRun(label=label, plant_step=h, duration=duration,
                    real_time_factor=result.real_time_factor,
                    controller_tick_us_median=result.controller_tick_us_median,
                    wall_per_step_us=clean_per_step, split_us=split, profiled_window_s=window,
-                   metrics=metrics, pace=pace, removal=removal)
+                   metrics=metrics, pace=pace, removal=removal, cpu_per_step_us=cpu_per_step,
+                   round_steps=[[clean_per_step, cpu_per_step]])
     return dataclasses.asdict(run)
 
 

@@ -15,7 +15,6 @@ be built leaves no folder. Every scenario kind goes through `run_scenario`.
 
 import dataclasses
 import json
-import logging
 import math
 import sys
 import time
@@ -25,7 +24,6 @@ from typing import Dict, List, Optional
 import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.common.yaml import yaml_dump_typed
-from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_polish.part import part_deviation_mm
@@ -38,6 +36,7 @@ from drake_polish.results.metrics import compute_metrics
 from drake_polish.results.folders import results_folder
 from drake_polish.views.pages import write_page_or_warn, write_run_page
 from drake_polish.runs.abort import abort_detail
+from drake_polish.runs.viewer import hold_viewer, live_meshcat, publish_recording
 from drake_polish.runs.path_report import (engaged_time, path_metrics, path_phase,
                                                   plot_path_coverage, write_plan)
 from drake_polish.results.progress import STDERR, ProgressLine, bar
@@ -96,6 +95,8 @@ class SimulationResult:
         t_abort: when it stopped polishing (s; None if it completed).
         t_end: the last simulated time (s).
         wall_time_s, real_time_factor: the simulation's wall time and t_end / wall time.
+        cpu_time_s: the simulation's CPU time (this process'; what other processes on the
+            machine take from it does not count, as it does in the wall time).
         controller_tick_us_median: median wall time of one control update of all control
             systems together (µs).
         X_W_base: the arm base's pose in the world (4x4).
@@ -119,6 +120,7 @@ class SimulationResult:
     error: Optional[BaseException] = None
     removal: Optional[dict] = None
     X_W_part: Optional[np.ndarray] = None
+    cpu_time_s: Optional[float] = None
 
 
 def _progress(duration: float, stream) -> ProgressLine:
@@ -255,18 +257,18 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
         meshcat.StartRecording(frames_per_second=scenario.recording_fps,
                                set_visualizations_while_recording=live)
     timer = profile_diagram(built.diagram, scenario.controller.period, tick=built.controller)
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     with timer.attached():
         outcome = _advance(simulator, built, scenario, duration, progress, chunk, on_chunk)
-    wall = time.perf_counter() - wall0
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     progress.finish(context.get_time())
     if meshcat is not None:
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
-    return _collect(built, context, scenario, outcome, wall, timer)
+        publish_recording(meshcat)
+    return _collect(built, context, scenario, outcome, wall, timer, cpu)
 
 
-def _collect(built, context, scenario, outcome: _Outcome, wall, timer) -> SimulationResult:
+def _collect(built, context, scenario, outcome: _Outcome, wall, timer,
+             cpu: Optional[float] = None) -> SimulationResult:
     times, log = np.zeros(0), {}
     for name, logger in built.loggers.items():
         data = logger.FindLog(context)
@@ -293,7 +295,8 @@ def _collect(built, context, scenario, outcome: _Outcome, wall, timer) -> Simula
         times=times, log=log, status=outcome.status, reason=reason, t_abort=outcome.t_abort,
         t_end=t_end, wall_time_s=wall, real_time_factor=t_end / wall if wall > 0 else None,
         controller_tick_us_median=timer.tick_us_median(), X_W_base=built.X_W_base.GetAsMatrix4(),
-        diagram=built.diagram, error=outcome.error, removal=removal, X_W_part=X_W_part)
+        diagram=built.diagram, error=outcome.error, removal=removal, X_W_part=X_W_part,
+        cpu_time_s=cpu)
 
 
 # ---------------------------------------------------------------------------------------
@@ -320,20 +323,8 @@ def run_scenario(loaded: LoadedScenario, out_dir: Path,
             return metrics
         metrics = _run_polishing(loaded, tmp_dir, options, viewer)
     if viewer and options.hold_viewer:
-        _hold_viewer(viewer[0])
+        hold_viewer(viewer[0])
     return metrics
-
-
-def _hold_viewer(meshcat):
-    """Keeps the live viewer serving the finished run (its recording replays from the
-    Animations panel) until Ctrl-C, which ends it as a normal exit."""
-    print(f"Meshcat: {meshcat.web_url()} holds the run (replay it from the Animations "
-          f"panel); Ctrl-C to close", file=sys.stderr, flush=True)
-    try:
-        while True:
-            time.sleep(0.2)
-    except KeyboardInterrupt:
-        print("Meshcat: closed", file=sys.stderr)
 
 
 def run_scenario_data(data: dict, source: str, out_dir: Path,
@@ -343,24 +334,12 @@ def run_scenario_data(data: dict, source: str, out_dir: Path,
     return run_scenario(scenario_from_data(data, source), out_dir, options)
 
 
-def _meshcat():
-    """A Meshcat on localhost, without Drake's "listening" line (it is printed, with the
-    URL, only when the viewer is live)."""
-    drake_log = logging.getLogger("drake")
-    level = drake_log.level
-    drake_log.setLevel(logging.WARNING)
-    try:
-        return Meshcat()
-    finally:
-        drake_log.setLevel(level)
-
-
 def _run_polishing(loaded: LoadedScenario, tmp_dir: Path, options: RunOptions,
                    viewer: list) -> dict:
     scenario = loaded.scenario
     meshcat = None
     if options.recording or options.meshcat:
-        meshcat = _meshcat()
+        meshcat = live_meshcat()
         if options.meshcat:
             viewer.append(meshcat)
             print(f"Meshcat: {meshcat.web_url()} (live, paced at "

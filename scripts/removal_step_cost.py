@@ -1,0 +1,102 @@
+"""What the removal map costs a plant step, step by step, in one process.
+
+The bench (`drake-polish bench SCENARIO --removal`) runs the scenario with its map and
+without it as two processes side by side and compares their whole runs; on a shared
+two-core machine that comparison moves by more than the map costs. This one builds both
+diagrams in one process, advances them from `--start` one plant step at a time, in turn,
+and books each step's CPU time by its place in the map's sample period (the map samples
+the contact once a period, at its first step). Whatever slows the machine slows both alike,
+within the same millisecond. It prints the CPU time per plant step for each place and
+their mean, with and without the map, and the map's update itself (its callback, its input
+reads included) per sample. The plant's state is checked the same at the end in both: the
+map does not act on the simulation, so the two ran the same steps.
+
+    python3 scripts/removal_step_cost.py --scenario raster_flat
+"""
+
+import argparse
+import time
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from drake_polish.config_io import resolve_shipped
+from drake_polish.diagram import MakePolishingDiagram
+from drake_polish.scenario import load_polishing_scenario, removal_sample_period
+from drake_polish.systems import removal
+from drake_polish.systems.removal import ProcessConfig
+
+
+def _simulator(path, with_map: bool):
+    scenario = load_polishing_scenario(path)
+    if not with_map:
+        scenario.process = None
+    elif scenario.process is None:
+        scenario.process = ProcessConfig()
+    built = MakePolishingDiagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    built.diagram.SetRandomContext(simulator.get_mutable_context(),
+                                   RandomGenerator(scenario.seed))
+    simulator.Initialize()
+    return scenario, built, simulator
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="raster_flat")
+    parser.add_argument("--start", type=float, default=10.0, help="s, in contact by then")
+    parser.add_argument("--steps", type=int, default=6400, help="plant steps measured")
+    args = parser.parse_args(argv)
+    path = resolve_shipped(args.scenario, "scenario")
+    # The update's own time, its input reads included: wrapped before the map is built,
+    # since the event keeps the callback it was declared with.
+    spent = {"s": 0.0, "calls": 0}
+    update = removal.RemovalAccumulator._update
+
+    def timed(self, context, state):
+        start = time.process_time()
+        try:
+            return update(self, context, state)
+        finally:
+            spent["s"] += time.process_time() - start
+            spent["calls"] += 1
+    removal.RemovalAccumulator._update = timed
+    try:
+        runs = {"off": _simulator(path, False), "on": _simulator(path, True)}
+    finally:
+        removal.RemovalAccumulator._update = update
+    scenario = runs["on"][0]
+    h = scenario.station.plant.time_step
+    per = int(round(removal_sample_period(scenario) / h))
+    for _, _, simulator in runs.values():
+        simulator.AdvanceTo(args.start)
+    spent.update(s=0.0, calls=0)
+    cpu = {name: np.zeros(per) for name in runs}
+    for k in range(args.steps):
+        t = args.start + (k + 1) * h
+        for name, (_, _, simulator) in runs.items():
+            start = time.process_time()
+            simulator.AdvanceTo(t)
+            cpu[name][k % per] += time.process_time() - start
+    plants = [built.station.GetSubsystemByName("plant") for _, built, _ in runs.values()]
+    states = [plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(sim.get_context()))
+              for plant, (_, _, sim) in zip(plants, runs.values())]
+    assert np.array_equal(*states), "the runs with and without the map differ"
+    periods = args.steps / per
+    print(f"{args.scenario}: {args.steps} plant steps of {h * 1e3:g} ms from {args.start:g} s, "
+          f"the map sampled every {per} steps; CPU µs per plant step by its place in the "
+          f"period (the first: the map's sample)")
+    for name in runs:
+        values = 1e6 * cpu[name] / periods
+        print(f"  map {name:3}: " + " ".join(f"{v:6.0f}" for v in values)
+              + f"   mean {values.mean():6.1f}")
+    on, off = (1e6 * cpu[name].sum() / args.steps for name in ("on", "off"))
+    print(f"  the map's cost: {on - off:+.1f} µs per plant step ({on / off - 1:+.1%}); its "
+          f"update {1e6 * spent['s'] / max(spent['calls'], 1):.0f} µs per sample "
+          f"({spent['calls']} samples)")
+
+
+if __name__ == "__main__":
+    main()
