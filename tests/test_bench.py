@@ -15,7 +15,7 @@ from drake_polish.cli import main
 
 FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
           "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal",
-          "repeats", "cpu_per_step_us", "round_steps"}
+          "repeats", "cpu_per_step_us", "round_steps", "side_by_side"}
 SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
 
 
@@ -100,6 +100,9 @@ def test_the_removal_cost_is_the_median_of_each_rounds_own_ratio():
     # A round with the map 20 % dearer in two of three: not met.
     on["round_steps"] = [[1200, 1200], [1800, 1200], [1050, 1050]]
     assert "+20.0%: **not met**" in report("raster_flat", [on, off])
+    assert "side by side" in text
+    on["side_by_side"] = off["side_by_side"] = False  # bench --serial
+    assert "one process each, one after the other" in report("raster_flat", [on, off])
 
 
 @pytest.mark.slow

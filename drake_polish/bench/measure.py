@@ -61,10 +61,10 @@ def bench(scenario: str = "comparison_asg", duration: Optional[float] = None,
                 (path, f"reference ({reference_step * 1e3:g} ms)", reference_step, duration,
                  profile_window)]
     if not parallel:
-        return [_bench_one(*job) for job in jobs]
+        return [dict(_bench_one(*job), side_by_side=False) for job in jobs]
     context = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=2, mp_context=context) as pool:
-        return list(pool.map(_bench_one, *zip(*jobs)))
+        return [dict(run, side_by_side=True) for run in pool.map(_bench_one, *zip(*jobs))]
 
 
 def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Optional[float],

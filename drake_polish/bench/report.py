@@ -106,8 +106,9 @@ def removal_report(name: str, runs: List[dict]) -> str:
     time (what a user waits) and in CPU time (what the map itself adds, whatever else the
     machine runs), each the median of the rounds' own ratios."""
     on, off = runs
-    lines = [f"**{name}**, removal on and off ({on['duration']:g} s, one process each, side "
-             f"by side)", "",
+    how = "side by side" if on.get("side_by_side", True) else "one after the other"
+    lines = [f"**{name}**, removal on and off ({on['duration']:g} s, one process each, {how})",
+             "",
              "| | removal on | removal off | on / off |", "|---|---|---|---|",
              f"| {metric('real_time_factor').heading}{_repeats_note(on)} | "
              f"{on['real_time_factor']:.2f} | {off['real_time_factor']:.2f} | |",
