@@ -6,7 +6,8 @@ two-core machine that comparison moves by more than the map costs. This one buil
 diagrams in one process, advances them from `--start` one plant step at a time, in turn,
 and books each step's CPU time by its place in the map's sample period (the map samples
 the contact once a period, at its first step). Whatever slows the machine slows both alike,
-within the same millisecond. It prints the CPU time per plant step for each place and
+within the same millisecond; the order of the two is swapped every period, so that neither
+always steps right after the other. It prints the CPU time per plant step for each place and
 their mean, with and without the map, and the map's update itself (its callback, its input
 reads included) per sample. The plant's state is checked the same at the end in both: the
 map does not act on the simulation, so the two ran the same steps.
@@ -15,17 +16,20 @@ map does not act on the simulation, so the two ran the same steps.
 """
 
 import argparse
+import os
 import time
 
-import numpy as np
-from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the bench: one thread's CPU time
 
-from drake_polish.config_io import resolve_shipped
-from drake_polish.diagram import MakePolishingDiagram
-from drake_polish.scenario import load_polishing_scenario, removal_sample_period
-from drake_polish.systems import removal
-from drake_polish.systems.removal import ProcessConfig
+import numpy as np  # noqa: E402 -- after the thread count, which numpy reads on import
+from pydrake.common import RandomGenerator  # noqa: E402
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator  # noqa: E402
+
+from drake_polish.config_io import resolve_shipped  # noqa: E402
+from drake_polish.diagram import MakePolishingDiagram  # noqa: E402
+from drake_polish.scenario import load_polishing_scenario, removal_sample_period  # noqa: E402
+from drake_polish.systems import removal  # noqa: E402
+from drake_polish.systems.removal import ProcessConfig  # noqa: E402
 
 
 def _simulator(path, with_map: bool):
@@ -70,20 +74,26 @@ def main(argv=None):
     scenario = runs["on"][0]
     h = scenario.station.plant.time_step
     per = int(round(removal_sample_period(scenario) / h))
+    if abs(per * h - removal_sample_period(scenario)) > 1e-9:
+        raise SystemExit("the map's sample period is not a whole number of plant steps")
     for _, _, simulator in runs.values():
         simulator.AdvanceTo(args.start)
     spent.update(s=0.0, calls=0)
     cpu = {name: np.zeros(per) for name in runs}
+    names = list(runs)
     for k in range(args.steps):
         t = args.start + (k + 1) * h
-        for name, (_, _, simulator) in runs.items():
+        # The order swapped every period: the run stepped second would otherwise always step
+        # right after the other's (its caches left as the other's step leaves them).
+        for name in names if (k // per) % 2 == 0 else names[::-1]:
             start = time.process_time()
-            simulator.AdvanceTo(t)
+            runs[name][2].AdvanceTo(t)
             cpu[name][k % per] += time.process_time() - start
     plants = [built.station.GetSubsystemByName("plant") for _, built, _ in runs.values()]
     states = [plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(sim.get_context()))
               for plant, (_, _, sim) in zip(plants, runs.values())]
-    assert np.array_equal(*states), "the runs with and without the map differ"
+    if not np.array_equal(*states):
+        raise SystemExit("the runs with and without the map differ: not a like-for-like cost")
     periods = args.steps / per
     print(f"{args.scenario}: {args.steps} plant steps of {h * 1e3:g} ms from {args.start:g} s, "
           f"the map sampled every {per} steps; CPU µs per plant step by its place in the "

@@ -96,11 +96,14 @@ def test_the_removal_cost_is_the_median_of_each_rounds_own_ratio():
     assert removal_costs(on, off, 1) == pytest.approx([0.05, 0.04, 0.08])
     text = report("raster_flat", [on, off])
     assert "+6.7%: met (≤ +15%) (median of +10.0%, +6.7%, +5.0%)" in text
-    assert "| CPU time per plant step (µs) | 1050 | 1000 | +5.0%: met" in text
+    assert "| CPU time per plant step (µs) | 1050 | 1000 | +5.0% (median of +5.0%, +4.0%, +8.0%) |" in text
     # A round with the map 20 % dearer in two of three: not met.
     on["round_steps"] = [[1200, 1200], [1800, 1200], [1050, 1050]]
     assert "+20.0%: **not met**" in report("raster_flat", [on, off])
     assert "side by side" in text
+    # Rounds that do not pair (a repeat without them): the medians' ratio, not a mismatch.
+    short = dict(on, round_steps=on["round_steps"][:2])
+    assert removal_costs(short, off, 0) == pytest.approx([1100 / 1000 - 1])
     on["side_by_side"] = off["side_by_side"] = False  # bench --serial
     assert "one process each, one after the other" in report("raster_flat", [on, off])
 

@@ -580,6 +580,7 @@ def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
         text=True)
     lines = _stderr_lines(process)
+    failure = None
     try:
         url = _meshcat_url(lines)
         chrome.set_window_size(640, 480)  # a smaller canvas: software WebGL beside the run
@@ -589,6 +590,8 @@ def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
         background = browser.meshcat_image(chrome, scene=False, size=(400, 300))
         assert browser.colours(scene) > 100
         assert browser.changed_fraction(scene, background) > 0.05
+    except Exception as e:  # reported below, with what the run said
+        failure = e
     finally:
         chrome.set_window_size(1280, 900)
         process.send_signal(signal.SIGINT)
@@ -597,5 +600,8 @@ def test_browser_live_meshcat_shows_the_running_scene(chrome, tmp_path):
         except subprocess.TimeoutExpired:
             process.kill()
             raise
+    said = f"its stderr ended: {_drained(lines)[-3000:]}"
+    if failure is not None:
+        raise AssertionError(f"{type(failure).__name__}: {failure}; {said}") from failure
     # Ctrl-C mid-run (130), or once the finished run is held (0, "Meshcat: closed").
-    assert code in (0, 130), f"exit {code}; its stderr ended: {_drained(lines)[-3000:]}"
+    assert code in (0, 130), f"exit {code}; {said}"

@@ -32,8 +32,12 @@ def test_the_viewers_server_thread_blocks_ctrl_c_and_the_main_thread_does_not():
         started = {int(t.name) for t in TASKS.iterdir()} - before
         assert started, "Meshcat started no thread"
         for tid in started:
+            try:
+                mask = _blocked(tid)
+            except FileNotFoundError:  # a thread that has already ended
+                continue
             for signum in SERVER_BLOCKS:
-                assert _blocked(tid) & (1 << (signum - 1)), (tid, signal.Signals(signum).name)
+                assert mask & (1 << (signum - 1)), (tid, signal.Signals(signum).name)
         assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == mask_before
         assert signal.SIGINT not in mask_before
     finally:

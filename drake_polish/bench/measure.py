@@ -40,6 +40,9 @@ class BenchRun:
     cpu_per_step_us: Optional[float] = None
     # Each repeat's (wall, CPU) per plant step (µs), in the order of the rounds.
     round_steps: List[List[float]] = dataclasses.field(default_factory=list)
+    # Whether the two configurations ran side by side (one per core) or one after the other
+    # (`--serial`); set by bench().
+    side_by_side: Optional[bool] = None
 
 
 def _resolve(name: str) -> Path:

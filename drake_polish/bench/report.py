@@ -72,30 +72,35 @@ def _repeats_note(run: dict) -> str:
         f"{value:.2f}" for value in repeats) + ")"
 
 
-# The removal map's cost per run (issue 32's target): its runs' time per plant step at most
-# this much over the same runs without it, as the median of the rounds' own ratios.
+# The removal map's cost goal (docs/removal.md, "What it costs"): a run's wall time per plant
+# step at most this much over the same run without the map, as the median of the rounds'
+# own ratios (a round's two runs share the same minutes of the machine).
 REMOVAL_COST = 0.15
 
 
 def removal_costs(on: dict, off: dict, column: int) -> List[float]:
     """Each round's on / off − 1 of the time per plant step (column 0: wall, 1: CPU), both
     measured in the same round; [] where the runs did not record it."""
-    rounds = list(zip(on.get("round_steps") or [], off.get("round_steps") or []))
-    if not rounds:  # a run recorded before the rounds were: its medians
+    on_rounds, off_rounds = on.get("round_steps") or [], off.get("round_steps") or []
+    rounds = list(zip(on_rounds, off_rounds)) if len(on_rounds) == len(off_rounds) else []
+    if not rounds:  # recorded before the rounds were, or not round for round: the medians
         key = ("wall_per_step_us", "cpu_per_step_us")[column]
         rounds = [((on.get(key),) * 2, (off.get(key),) * 2)]
     return [a[column] / b[column] - 1 for a, b in rounds
             if a[column] is not None and b[column]]
 
 
-def _cost_cell(costs: List[float]) -> str:
-    """The median of the rounds' costs against REMOVAL_COST, with each round's."""
+def _cost_cell(costs: List[float], verdict: bool = True) -> str:
+    """The median of the rounds' costs (against REMOVAL_COST with verdict), with each
+    round's."""
     import statistics
     if not costs:
         return ""
     median = statistics.median(costs)
-    cell = f"{median:+.1%}: {'met' if median <= REMOVAL_COST else '**not met**'} " \
-           f"(≤ +{REMOVAL_COST:.0%})"
+    cell = f"{median:+.1%}"
+    if verdict:
+        cell += f": {'met' if median <= REMOVAL_COST else '**not met**'} " \
+                f"(≤ +{REMOVAL_COST:.0%})"
     if len(costs) > 1:
         cell += " (median of " + ", ".join(f"{c:+.1%}" for c in costs) + ")"
     return cell
@@ -103,20 +108,23 @@ def _cost_cell(costs: List[float]) -> str:
 
 def removal_report(name: str, runs: List[dict]) -> str:
     """A Markdown report of one scenario's [removal on, removal off] runs: the cost in wall
-    time (what a user waits) and in CPU time (what the map itself adds, whatever else the
-    machine runs), each the median of the rounds' own ratios."""
+    time (what a user waits: the goal's measure) and in CPU time (what the machine's other
+    load does not move), each the median of the rounds' own ratios, not the ratio of the
+    medians beside it."""
     on, off = runs
     how = "side by side" if on.get("side_by_side", True) else "one after the other"
     lines = [f"**{name}**, removal on and off ({on['duration']:g} s, one process each, {how})",
              "",
-             "| | removal on | removal off | on / off |", "|---|---|---|---|",
+             "| | removal on | removal off | on / off (the rounds' own, their median) |",
+             "|---|---|---|---|",
              f"| {metric('real_time_factor').heading}{_repeats_note(on)} | "
              f"{on['real_time_factor']:.2f} | {off['real_time_factor']:.2f} | |",
              f"| wall time per plant step (µs) | {on['wall_per_step_us']:.0f} | "
              f"{off['wall_per_step_us']:.0f} | {_cost_cell(removal_costs(on, off, 0))} |"]
     if on.get("cpu_per_step_us") is not None and off.get("cpu_per_step_us") is not None:
         lines.append(f"| CPU time per plant step (µs) | {on['cpu_per_step_us']:.0f} | "
-                     f"{off['cpu_per_step_us']:.0f} | {_cost_cell(removal_costs(on, off, 1))} |")
+                     f"{off['cpu_per_step_us']:.0f} | "
+                     f"{_cost_cell(removal_costs(on, off, 1), verdict=False)} |")
     lines.append(f"| · the removal map's own (µs per step) | "
                  f"{on['split_us'].get('removal', 0.0):.0f} | | |")
     (f1, l1), (f2, l2) = pace_quarters(on), pace_quarters(off)

@@ -1,8 +1,8 @@
 """Running scenarios: one run, several runs, and what a worker runs.
 
     run             one scenario: build, simulate, collect, write its results folder
-    viewer          the run's Meshcat: Ctrl-C left to the main thread, the recording handed
-                    over and the finished run held, a failed viewer a warning
+    viewer          the run's Meshcat: its server thread never takes Ctrl-C, the recording
+                    handed over and the finished run held, a failed viewer a warning
     abort           the logged values behind a supervisor's abort, for its reason
     batch           several scenarios into their folders (in this process or on workers)
     executor        the Dask executor every multi-run command shares

@@ -22,11 +22,12 @@ def live_meshcat():
     URL, only when the viewer is live).
 
     Its server thread starts with SIGINT and SIGTERM blocked (a thread inherits the mask of
-    the thread that starts it), so that Ctrl-C always lands in the main thread: the kernel
-    may deliver a process' signal to any thread that does not block it, and landing in the
-    server's, it interrupts the server's own system calls, which can end the thread; every
-    Meshcat call then raises "Meshcat's internal websocket thread exited unexpectedly"
-    instead of the run stopping as interrupted."""
+    the thread that starts it), so that Ctrl-C never lands in it: the kernel may deliver a
+    process' signal to any thread that does not block it. Why it matters is a likely cause,
+    not a proven one: a run on CI, sent Ctrl-C beside a live browser, exited 1 (a raised
+    error) where it should have exited 130, and the viewer's calls after the simulation were
+    the ones left unguarded. Once the server thread has ended, every Meshcat call raises
+    "Meshcat's internal websocket thread exited unexpectedly"."""
     drake_log = logging.getLogger("drake")
     level = drake_log.level
     drake_log.setLevel(logging.WARNING)
@@ -35,10 +36,11 @@ def live_meshcat():
     try:
         return Meshcat()
     finally:
-        # A signal that came meanwhile is pending: delivered here, in the main thread.
+        drake_log.setLevel(level)
+        # A signal that came meanwhile is pending: unblocked, its handler runs here, in the
+        # main thread (Ctrl-C: KeyboardInterrupt, the level already restored).
         if previous is not None:
             signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-        drake_log.setLevel(level)
 
 
 def publish_recording(meshcat) -> bool:
