@@ -15,7 +15,7 @@ from drake_polish.cli import main
 
 FIELDS = {"label", "plant_step", "duration", "real_time_factor", "controller_tick_us_median",
           "wall_per_step_us", "split_us", "profiled_window_s", "metrics", "pace", "removal",
-          "repeats", "cpu_per_step_us", "round_steps", "side_by_side"}
+          "repeats", "cpu_per_step_us", "side_by_side"}
 SPLIT = {"plant", "ft_sensor", "plate_support", "ground_truth", "controller"}
 
 
@@ -87,7 +87,7 @@ def test_the_removal_cost_is_the_median_of_each_rounds_own_ratio():
         return {"label": label, "duration": 20.0, "real_time_factor": 2.0,
                 "controller_tick_us_median": 900.0, "wall_per_step_us": wall,
                 "cpu_per_step_us": cpu, "split_us": {"removal": 60.0}, "pace": [],
-                "metrics": {}, "removal": label == "removal on", "round_steps": [[wall, cpu]]}
+                "metrics": {}, "removal": label == "removal on"}
     on = median_of_repeats([repeat("removal on", w, c)
                             for w, c in [(1100, 1050), (1600, 1040), (1050, 1080)]])
     off = median_of_repeats([repeat("removal off", w, c)

@@ -57,7 +57,9 @@ def median_of_repeats(runs: List[dict]) -> dict:
                           for key in runs[0]["split_us"]}
     merged["metrics"] = runs[0]["metrics"]
     merged["repeats"] = [run["real_time_factor"] for run in runs]
-    merged["round_steps"] = [step for run in runs for step in run.get("round_steps", [])]
+    # Each repeat's (wall, CPU) per plant step (µs), in the order of the rounds.
+    merged["round_steps"] = [[run["wall_per_step_us"], run.get("cpu_per_step_us")]
+                             for run in runs]
     return merged
 
 

@@ -38,8 +38,6 @@ class BenchRun:
     # The clean run's CPU time per plant step (µs): what the machine's other load takes
     # from the wall time does not count in it.
     cpu_per_step_us: Optional[float] = None
-    # Each repeat's (wall, CPU) per plant step (µs), in the order of the rounds.
-    round_steps: List[List[float]] = dataclasses.field(default_factory=list)
     # Whether the two configurations ran side by side (one per core) or one after the other
     # (`--serial`); set by bench().
     side_by_side: Optional[bool] = None
@@ -109,8 +107,7 @@ def _bench_one(path: str, label: str, plant_step: Optional[float], duration: Opt
                    real_time_factor=result.real_time_factor,
                    controller_tick_us_median=result.controller_tick_us_median,
                    wall_per_step_us=clean_per_step, split_us=split, profiled_window_s=window,
-                   metrics=metrics, pace=pace, removal=removal, cpu_per_step_us=cpu_per_step,
-                   round_steps=[[clean_per_step, cpu_per_step]])
+                   metrics=metrics, pace=pace, removal=removal, cpu_per_step_us=cpu_per_step)
     return dataclasses.asdict(run)
 
 

@@ -82,12 +82,12 @@ def removal_costs(on: dict, off: dict, column: int) -> List[float]:
     """Each round's on / off − 1 of the time per plant step (column 0: wall, 1: CPU), both
     measured in the same round; [] where the runs did not record it."""
     on_rounds, off_rounds = on.get("round_steps") or [], off.get("round_steps") or []
-    rounds = list(zip(on_rounds, off_rounds)) if len(on_rounds) == len(off_rounds) else []
-    if not rounds:  # recorded before the rounds were, or not round for round: the medians
+    if on_rounds and len(on_rounds) == len(off_rounds):
+        pairs = [(a[column], b[column]) for a, b in zip(on_rounds, off_rounds)]
+    else:  # recorded before the rounds were, or not round for round: the medians
         key = ("wall_per_step_us", "cpu_per_step_us")[column]
-        rounds = [((on.get(key),) * 2, (off.get(key),) * 2)]
-    return [a[column] / b[column] - 1 for a, b in rounds
-            if a[column] is not None and b[column]]
+        pairs = [(on.get(key), off.get(key))]
+    return [a / b - 1 for a, b in pairs if a is not None and b]
 
 
 def _cost_cell(costs: List[float], verdict: bool = True) -> str:

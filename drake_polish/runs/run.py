@@ -268,7 +268,7 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
 
 
 def _collect(built, context, scenario, outcome: _Outcome, wall, timer,
-             cpu: Optional[float] = None) -> SimulationResult:
+             cpu) -> SimulationResult:
     times, log = np.zeros(0), {}
     for name, logger in built.loggers.items():
         data = logger.FindLog(context)
