@@ -1,16 +1,18 @@
-"""What the removal map costs a plant step, step by step, in one process.
+"""What the removal map costs a plant step, by the step's place in the sample period.
 
 The bench (`drake-polish bench SCENARIO --removal`) runs the scenario with its map and
-without it as two processes side by side and compares their whole runs; on a shared
-two-core machine that comparison moves by more than the map costs. This one builds both
-diagrams in one process, advances them from `--start` one plant step at a time, in turn,
-and books each step's CPU time by its place in the map's sample period (the map samples
-the contact once a period, at its first step). Whatever slows the machine slows both alike,
-within the same millisecond; the order of the two is swapped every period, so that neither
-always steps right after the other. It prints the CPU time per plant step for each place and
-their mean, with and without the map, and the map's update itself (its callback, its input
-reads included) per sample. The plant's state is checked the same at the end in both: the
-map does not act on the simulation, so the two ran the same steps.
+without it as two processes and compares their whole runs; `--in-turn` runs both in one
+process, advanced in turn 0.5 s at a time (bench.in_turn), which is the cost to judge by.
+This one builds both diagrams in one process too, but advances them one plant step at a
+time, in turn, and books each step's CPU time by its place in the map's sample period (the
+map samples the contact once a period, at its first step); the order of the two is swapped
+every period, so that neither always steps right after the other. It shows where in the
+period the cost falls. Its total is lower than in turn by chunks (docs/removal.md): a step
+at a time, Python runs between every two steps, which likely keeps the update warm. It
+prints the CPU time per plant step for each place and their mean, with and without the map,
+and the map's update itself (its callback, its input reads included) per sample. The
+plant's state is checked the same at the end in both: the map does not act on the
+simulation, so the two ran the same steps.
 
     python3 scripts/removal_step_cost.py --scenario raster_flat
 """
@@ -22,29 +24,11 @@ import time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the bench: one thread's CPU time
 
 import numpy as np  # noqa: E402 -- after the thread count, which numpy reads on import
-from pydrake.common import RandomGenerator  # noqa: E402
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator  # noqa: E402
 
+from drake_polish.bench.in_turn import start_run, plant_state  # noqa: E402
 from drake_polish.config_io import resolve_shipped  # noqa: E402
-from drake_polish.diagram import MakePolishingDiagram  # noqa: E402
-from drake_polish.scenario import load_polishing_scenario, removal_sample_period  # noqa: E402
+from drake_polish.scenario import removal_sample_period  # noqa: E402
 from drake_polish.systems import removal  # noqa: E402
-from drake_polish.systems.removal import ProcessConfig  # noqa: E402
-
-
-def _simulator(path, with_map: bool):
-    scenario = load_polishing_scenario(path)
-    if not with_map:
-        scenario.process = None
-    elif scenario.process is None:
-        scenario.process = ProcessConfig()
-    built = MakePolishingDiagram(scenario)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
-    built.diagram.SetRandomContext(simulator.get_mutable_context(),
-                                   RandomGenerator(scenario.seed))
-    simulator.Initialize()
-    return scenario, built, simulator
 
 
 def main(argv=None):
@@ -68,7 +52,7 @@ def main(argv=None):
             spent["calls"] += 1
     removal.RemovalAccumulator._update = timed
     try:
-        runs = {"off": _simulator(path, False), "on": _simulator(path, True)}
+        runs = {"off": start_run(str(path), False), "on": start_run(str(path), True)}
     finally:
         removal.RemovalAccumulator._update = update
     scenario = runs["on"][0]
@@ -89,9 +73,7 @@ def main(argv=None):
             start = time.process_time()
             runs[name][2].AdvanceTo(t)
             cpu[name][k % per] += time.process_time() - start
-    plants = [built.station.GetSubsystemByName("plant") for _, built, _ in runs.values()]
-    states = [plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(sim.get_context()))
-              for plant, (_, _, sim) in zip(plants, runs.values())]
+    states = [plant_state(built, simulator) for _, built, simulator in runs.values()]
     if not np.array_equal(*states):
         raise SystemExit("the runs with and without the map differ: not a like-for-like cost")
     periods = args.steps / per

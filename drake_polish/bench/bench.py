@@ -30,12 +30,17 @@ each part's pace against the flat plate's `comparison_asg` in the same bench (at
 a removal run's real-time factor (at least 3) and its pace over the first and last quarter
 (within 10 %). `--repeat N` runs every scenario N times in rounds and reports the medians
 (median_of_repeats; a part's pace ratio the median of the rounds' own, pace_ratio).
+
+With `in_turn=True` (`drake-polish bench --in-turn`) each scenario's removal map is measured
+instead with both runs in this process, advanced in turn (bench.in_turn): the precise
+measure of the map's cost, reported per round with the rounds' median against its goal.
 """
 
 import json
 from pathlib import Path
 from typing import List, Optional
 
+from drake_polish.bench.in_turn import in_turn_report, removal_cost_in_turn
 from drake_polish.bench.measure import bench
 from drake_polish.bench.report import report
 from drake_polish.bench.targets import split_removal_suffix, targets_report
@@ -93,8 +98,10 @@ def is_bench_json(path: Path) -> bool:
 
 def main_bench(scenarios: List[str], duration: Optional[float], profile_window: float,
                json_path: Optional[str], readme: Optional[str], parallel: bool = True,
-               removal: bool = False, repeat: int = 1) -> str:
+               removal: bool = False, repeat: int = 1, in_turn: bool = False) -> str:
     """What `drake-polish bench` does: run, print (and optionally save) the reports."""
+    if in_turn:
+        return _main_in_turn(scenarios, duration, json_path, readme, repeat)
     # Repeats in rounds (every scenario once per round), so that each round's ratios
     # compare runs of the same minutes of a machine whose speed drifts.
     rounds = []
@@ -111,6 +118,22 @@ def main_bench(scenarios: List[str], duration: Optional[float], profile_window: 
     if len(scenarios) > 1:
         parts.append(targets_report(data, rounds))
     text = "\n".join(part for part in parts if part)
+    return _written(data, text, json_path, readme)
+
+
+def _main_in_turn(scenarios, duration, json_path, readme, repeat) -> str:
+    """The removal map's cost of each scenario, in turn in this process, `repeat` rounds."""
+    from drake_polish.config_io import resolve_shipped
+    names = [split_removal_suffix(name)[0] for name in scenarios]
+    paths = {name: str(resolve_shipped(name, "scenario")) for name in names}
+    rounds = [{name: removal_cost_in_turn(paths[name], duration) for name in names}
+              for _ in range(repeat)]
+    data = {name: [round_[name] for round_ in rounds] for name in names}
+    text = "\n".join(in_turn_report(name, runs) for name, runs in data.items())
+    return _written(data, text, json_path, readme)
+
+
+def _written(data, text, json_path, readme) -> str:
     if json_path:
         Path(json_path).write_text(json.dumps(data, indent=2) + "\n")
     if readme:

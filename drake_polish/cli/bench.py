@@ -11,14 +11,16 @@ NAME = "bench"
 HELP = "speed and accuracy of the defaults beside a 1 ms reference"
 DESCRIPTION = ("Measure a scenario's speed (real-time factor, the controller's tick, where a "
                "step's time goes) and its accuracy beside the same scenario at a 1 ms plant "
-               "step, or what its removal map costs (--removal).")
+               "step, or what its removal map costs (--removal; --in-turn: both runs in one "
+               "process, in turn, the precise measure).")
 EXAMPLES = examples("drake-polish bench                       # comparison_asg",
                     "drake-polish bench comparison_fsg comparison_asg --duration 30",
                     "drake-polish bench raster_flat --removal --duration 60",
+                    "drake-polish bench raster_flat --in-turn --repeat 3",
                     "drake-polish bench comparison_asg curved_cylinder raster_flat+removal")
 
 
-EXCLUSIVE = ()
+EXCLUSIVE = (("--in-turn", "--serial", "--in-turn runs both in one process, in turn"),)
 REQUIRES = (("--force", "--json", "--force replaces an earlier bench's --json file"),)
 
 
@@ -33,6 +35,9 @@ def add_arguments(bench):
     bench.add_argument("--removal", action="store_true",
                        help="the scenario with its removal map and without it (what the "
                             "map costs), instead of beside the 1 ms reference")
+    bench.add_argument("--in-turn", action="store_true",
+                       help="the removal map's cost with both runs in this process, advanced "
+                            "in turn chunk by chunk (steadier than two processes)")
     bench.add_argument("--repeat", type=int, default=1, metavar="N",
                        help="run every scenario N times, in rounds, and report the medians "
                             "(default 1)")
@@ -66,5 +71,6 @@ def main(args) -> int:
         from drake_polish.results.folders import check_file_target
         check_file_target(Path(args.json), args.force, is_bench_json)
     print(main_bench(names, args.duration, args.window, args.json, args.readme,
-                     parallel=not args.serial, removal=args.removal, repeat=args.repeat))
+                     parallel=not args.serial, removal=args.removal, repeat=args.repeat,
+                     in_turn=args.in_turn))
     return EXIT_COMPLETED
