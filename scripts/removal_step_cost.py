@@ -7,12 +7,12 @@ This one builds both diagrams in one process too, but advances them one plant st
 time, in turn, and books each step's CPU time by its place in the map's sample period (the
 map samples the contact once a period, at its first step); the order of the two is swapped
 every period, so that neither always steps right after the other. It shows where in the
-period the cost falls. Its total is lower than in turn by chunks (docs/removal.md): a step
-at a time, Python runs between every two steps, which likely keeps the update warm. It
-prints the CPU time per plant step for each place and their mean, with and without the map,
-and the map's update itself (its callback, its input reads included) per sample. The
-plant's state is checked the same at the end in both: the map does not act on the
-simulation, so the two ran the same steps.
+period the cost falls. Its µs per step are the in-turn bench's, but its share of the step
+is smaller (docs/removal.md): a step at a time, every step pays Python's call into the
+simulator, with the map and without it. It prints the CPU time per plant step for each
+place and their mean, with and without the map, and the map's update itself (its callback,
+its input reads included) per sample. The plant's state is checked the same at the end in
+both: the map does not act on the simulation, so the two ran the same steps.
 
     python3 scripts/removal_step_cost.py --scenario raster_flat
 """

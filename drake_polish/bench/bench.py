@@ -124,7 +124,7 @@ def main_bench(scenarios: List[str], duration: Optional[float], profile_window: 
 def _main_in_turn(scenarios, duration, json_path, readme, repeat) -> str:
     """The removal map's cost of each scenario, in turn in this process, `repeat` rounds."""
     from drake_polish.config_io import resolve_shipped
-    names = [split_removal_suffix(name)[0] for name in scenarios]
+    names = list(dict.fromkeys(split_removal_suffix(name)[0] for name in scenarios))
     paths = {name: str(resolve_shipped(name, "scenario")) for name in names}
     rounds = [{name: removal_cost_in_turn(paths[name], duration) for name in names}
               for _ in range(repeat)]

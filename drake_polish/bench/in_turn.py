@@ -4,21 +4,23 @@ Two runs of a few minutes, one process each (side by side or one after the other
 on a shared machine by more than the map costs (docs/removal.md). Here the scenario is
 built with its removal map and without it in one process, and the two simulators are
 advanced in turn, chunk by chunk (`CHUNK` simulated seconds, as `drake-polish run` advances
-a run), the order swapped every chunk. Each chunk's wall and CPU time is booked to its run.
-Whatever slows the machine slows both within the same second, and a chunk's plant steps run
-as they do in a run: the map's Python update comes cold, once every sample period, between
-steps Drake takes on its own.
+a run, its tick timer attached as there), the order swapped every chunk. Each chunk's wall
+and CPU time is booked to its run. Whatever slows the machine slows both within the same
+second, and a chunk's plant steps run as in a run, Drake taking them on its own.
 
 Advancing one plant step at a time from Python instead (scripts/removal_step_cost.py, which
-books each step by its place in the sample period) measures less than this: likely because
-Python, run between every two steps, keeps the update's code and data warm (docs/removal.md).
+books each step by its place in the sample period) finds the same cost in µs per step, but
+every step then pays Python's call into the simulator, with the map and without it: the
+time per step is larger, and the map's share of it smaller than a run's.
 
 At the end the plant's state is checked the same in both: the map does not act on the run,
-so the two simulated the same steps.
+so the two simulated the same steps. A run stops, as in `drake-polish run`, where a planned
+path with reference.hold_at_end ends; a run its supervisor stops is refused (its safe stop
+is not the scenario's work).
 """
 
+import contextlib
 import dataclasses
-import os
 import statistics
 import time
 from typing import List, Optional
@@ -71,37 +73,78 @@ def plant_state(built, simulator):
 def removal_cost_in_turn(path: str, duration: Optional[float] = None,
                          chunk: float = CHUNK) -> dict:
     """The scenario at `path` with its removal map and without it, advanced in turn in this
-    process to `duration` (default the scenario's): an InTurnCost's fields. Raises
-    RuntimeError if the plant's state differs between the two at the end."""
+    process to `duration` (default the scenario's; a planned path's run ends earlier as in
+    `drake-polish run`): an InTurnCost's fields. Raises RuntimeError if the supervisor
+    stops a run, or if the plant's state differs between the two at the end."""
     import numpy as np
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one thread's CPU time, as the bench
+    from drake_polish.runs.run import path_end_of
+    from drake_polish.systems.timing import profile_diagram
     runs = {"on": start_run(path, True), "off": start_run(path, False)}
-    scenario = runs["on"][0]
+    scenario, built_on, simulator_on = runs["on"]
     duration = scenario.duration if duration is None else float(duration)
-    wall = {name: [] for name in runs}
-    cpu = {name: [] for name in runs}
-    names, t, k = list(runs), 0.0, 0
-    while t < duration - 1e-9:
-        t = min(duration, t + chunk)
-        for name in names if k % 2 == 0 else names[::-1]:
-            w0, c0 = time.perf_counter(), time.process_time()
-            runs[name][2].AdvanceTo(t)
-            wall[name].append(time.perf_counter() - w0)
-            cpu[name].append(time.process_time() - c0)
-        k += 1
+    path_end = path_end_of(built_on, simulator_on.get_context(),
+                           scenario.reference.hold_at_end)
+    with contextlib.ExitStack() as timers:
+        for _, built, _ in runs.values():  # the tick timer a run has attached
+            timers.enter_context(profile_diagram(
+                built.diagram, scenario.controller.period, tick=built.controller).attached())
+        wall, cpu, t = advance_in_turn(
+            {name: simulator for name, (_, _, simulator) in runs.items()},
+            lambda: duration if path_end is None else min(duration, path_end()), chunk,
+            after_chunk=lambda: _refuse_a_stopped_run(runs))
     on_state, off_state = (plant_state(built, simulator) for _, built, simulator in
                            (runs["on"], runs["off"]))
     if not np.array_equal(on_state, off_state):
         raise RuntimeError("the runs with and without the removal map ended in different "
                            "states: their times are not a like-for-like cost")
-    h = scenario.station.plant.time_step
-    steps = duration / h
+    return in_turn_cost(wall, cpu, t, scenario.station.plant.time_step, chunk)
+
+
+def advance_in_turn(simulators: dict, t_stop, chunk: float, after_chunk=None):
+    """Advances the simulators (by name) in turn, `chunk` s at a time, the order swapped
+    every chunk, until t_stop() (asked before every chunk); after_chunk() after each.
+    Returns ({name: [wall s per chunk]}, {name: [CPU s per chunk]}, the time reached)."""
+    wall = {name: [] for name in simulators}
+    cpu = {name: [] for name in simulators}
+    names, t, k = list(simulators), 0.0, 0
+    while True:
+        stop = t_stop()
+        if t >= stop - 1e-9:
+            return wall, cpu, t
+        t = min(stop, t + chunk)
+        for name in names if k % 2 == 0 else names[::-1]:
+            w0, c0 = time.perf_counter(), time.process_time()
+            simulators[name].AdvanceTo(t)
+            wall[name].append(time.perf_counter() - w0)
+            cpu[name].append(time.process_time() - c0)
+        k += 1
+        if after_chunk is not None:
+            after_chunk()
+
+
+def in_turn_cost(wall: dict, cpu: dict, t: float, h: float, chunk: float) -> dict:
+    """An InTurnCost's fields from advance_in_turn's times ("on" and "off"), to t s of plant
+    steps of h s."""
+    steps = t / h
     ratios = [a / b - 1 for a, b in zip(wall["on"], wall["off"]) if b > 0]
     return dataclasses.asdict(InTurnCost(
-        label="in turn", plant_step=h, duration=duration, chunk=chunk,
-        wall_per_step_us={name: 1e6 * sum(wall[name]) / steps for name in runs},
-        cpu_per_step_us={name: 1e6 * sum(cpu[name]) / steps for name in runs},
+        label="in turn", plant_step=h, duration=t, chunk=chunk,
+        wall_per_step_us={name: 1e6 * sum(wall[name]) / steps for name in wall},
+        cpu_per_step_us={name: 1e6 * sum(cpu[name]) / steps for name in cpu},
         chunk_cost_median=statistics.median(ratios)))
+
+
+def _refuse_a_stopped_run(runs):
+    """A RuntimeError if a run's supervisor has stopped it."""
+    from drake_polish.systems.supervisor import SupervisorStatus
+    for name, (_, built, simulator) in runs.items():
+        supervisor = built.supervisor
+        status = SupervisorStatus(supervisor.GetOutputPort("status").Eval(
+            supervisor.GetMyContextFromRoot(simulator.get_context())))
+        if status.aborted:
+            raise RuntimeError(f"the supervisor stopped the run with the map {name} at t = "
+                               f"{float(status.t_abort):.3f} s: its safe stop is not a cost "
+                               "of the scenario's work")
 
 
 def _cost(run: dict, key: str) -> float:

@@ -20,7 +20,9 @@ EXAMPLES = examples("drake-polish bench                       # comparison_asg",
                     "drake-polish bench comparison_asg curved_cylinder raster_flat+removal")
 
 
-EXCLUSIVE = (("--in-turn", "--serial", "--in-turn runs both in one process, in turn"),)
+EXCLUSIVE = (("--in-turn", "--serial", "--in-turn runs both in one process, in turn"),
+             ("--in-turn", "--window", "--in-turn runs no instrumented window"),
+             ("--in-turn", "--readme", "the page's bench section is the two-process bench's"))
 REQUIRES = (("--force", "--json", "--force replaces an earlier bench's --json file"),)
 
 

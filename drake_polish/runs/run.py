@@ -169,7 +169,7 @@ class _Outcome:
     error: Optional[BaseException] = None
 
 
-def _path_end(built, context, hold):
+def path_end_of(built, context, hold):
     """A function giving when a run with reference.hold_at_end = hold ends (inf until the
     tool has engaged), or None: the run lasts its duration."""
     if hold is None:
@@ -192,7 +192,7 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
     supervisor_context = supervisor.GetMyContextFromRoot(context)
     status_port = supervisor.GetOutputPort("status")
     outcome = _Outcome()
-    path_end = _path_end(built, context, scenario.reference.hold_at_end)
+    path_end = path_end_of(built, context, scenario.reference.hold_at_end)
     try:
         simulator.Initialize()
         t_stop = duration
