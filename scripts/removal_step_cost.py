@@ -25,7 +25,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the bench: one thread's
 
 import numpy as np  # noqa: E402 -- after the thread count, which numpy reads on import
 
-from drake_polish.bench.in_turn import start_run, plant_state  # noqa: E402
+from drake_polish.bench.in_turn import plant_state, start_run  # noqa: E402
 from drake_polish.config_io import resolve_shipped  # noqa: E402
 from drake_polish.scenario import removal_sample_period  # noqa: E402
 from drake_polish.systems import removal  # noqa: E402

@@ -32,7 +32,7 @@ a removal run's real-time factor (at least 3) and its pace over the first and la
 (median_of_repeats; a part's pace ratio the median of the rounds' own, pace_ratio).
 
 With `in_turn=True` (`drake-polish bench --in-turn`) each scenario's removal map is measured
-instead with both runs in this process, advanced in turn (bench.in_turn): the precise
+instead with both runs in this process, advanced in turn (bench.in_turn): the steadier
 measure of the map's cost, reported per round with the rounds' median against its goal.
 """
 

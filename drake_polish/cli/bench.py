@@ -12,7 +12,7 @@ HELP = "speed and accuracy of the defaults beside a 1 ms reference"
 DESCRIPTION = ("Measure a scenario's speed (real-time factor, the controller's tick, where a "
                "step's time goes) and its accuracy beside the same scenario at a 1 ms plant "
                "step, or what its removal map costs (--removal; --in-turn: both runs in one "
-               "process, in turn, the precise measure).")
+               "process, in turn, the steadier measure).")
 EXAMPLES = examples("drake-polish bench                       # comparison_asg",
                     "drake-polish bench comparison_fsg comparison_asg --duration 30",
                     "drake-polish bench raster_flat --removal --duration 60",
