@@ -21,8 +21,7 @@ EXAMPLES = examples("drake-polish bench                       # comparison_asg",
 
 
 EXCLUSIVE = (("--in-turn", "--serial", "--in-turn runs both in one process, in turn"),
-             ("--in-turn", "--window", "--in-turn runs no instrumented window"),
-             ("--in-turn", "--readme", "the page's bench section is the two-process bench's"))
+             ("--in-turn", "--window", "--in-turn runs no instrumented window"))
 REQUIRES = (("--force", "--json", "--force replaces an earlier bench's --json file"),)
 
 
@@ -58,6 +57,9 @@ def main(args) -> int:
     from drake_polish.cli.parser import check_exclusive, check_requires
     check_requires(args, args.parser, REQUIRES)
     check_exclusive(args, args.parser, EXCLUSIVE)
+    if args.in_turn and args.readme:  # --readme is the maintainers' (not in the tables)
+        raise UsageError("--in-turn and --readme cannot be used together: the page's bench "
+                         "section is the two-process bench's")
     check_duration(args.duration)
     if not (args.window > 0 and math.isfinite(args.window)):
         raise UsageError(f"{args.window} must be a finite number > 0 s", key="--window",
