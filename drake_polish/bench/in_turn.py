@@ -44,9 +44,7 @@ def start_run(path: str, with_map: bool):
     """(scenario, built diagram, initialised simulator) of the scenario at `path`, with its
     removal map (ProcessConfig's defaults if it has none) or without it, set up as
     simulate_polishing sets up a run."""
-    from pydrake.common import RandomGenerator
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-    from drake_polish.runs.run import build_polishing
+    from drake_polish.runs.run import build_polishing, scenario_simulator
     from drake_polish.scenario import load_polishing_scenario
     from drake_polish.systems.removal import ProcessConfig
     scenario = load_polishing_scenario(path)
@@ -55,11 +53,7 @@ def start_run(path: str, with_map: bool):
     elif scenario.process is None:
         scenario.process = ProcessConfig()
     built = build_polishing(scenario)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
-    built.diagram.SetRandomContext(simulator.get_mutable_context(),
-                                   RandomGenerator(scenario.seed))
-    simulator.set_target_realtime_rate(0.0)
+    simulator = scenario_simulator(built.diagram, scenario)
     simulator.Initialize()
     return scenario, built, simulator
 

@@ -232,6 +232,17 @@ def _advance(simulator, built, scenario, duration, progress, chunk,
     return outcome
 
 
+def scenario_simulator(diagram, scenario, realtime_rate: float = 0.0) -> Simulator:
+    """A Simulator of `diagram` as the scenario sets it (its `simulator:` config, its
+    context randomised from its seed), at the target pace realtime_rate (0: as fast as it
+    goes); not yet initialised."""
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    diagram.SetRandomContext(simulator.get_mutable_context(), RandomGenerator(scenario.seed))
+    simulator.set_target_realtime_rate(realtime_rate)
+    return simulator
+
+
 def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = None,
                        meshcat=None, progress_stream=STDERR,
                        chunk: float = 0.5, live: bool = False,
@@ -247,11 +258,8 @@ def simulate_polishing(scenario: PolishingScenario, duration: Optional[float] = 
     with the simulated time after every chunk (the bench's pace)."""
     duration = scenario.duration if duration is None else duration
     built = build_polishing(scenario, meshcat, prepared)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    simulator = scenario_simulator(built.diagram, scenario, realtime_rate)
     context = simulator.get_mutable_context()
-    built.diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
-    simulator.set_target_realtime_rate(realtime_rate)
     progress = _progress(duration, progress_stream)
     if meshcat is not None:
         meshcat.StartRecording(frames_per_second=scenario.recording_fps,
